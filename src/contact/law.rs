@@ -1,0 +1,426 @@
+//! One contact's forces from its geometry, the pair's constants and the bodies' velocities:
+//! the paper's section 3 put together. Pure functions: no rapier sets, no handles.
+
+use super::damping::{linear_damping_coefficient, ContactEnd};
+use super::friction::coulomb_friction;
+use super::geometry::{
+    axis_overlap, line_profile, rod_rod_contact, rod_wall_contact, RodAxis, RodRodParts,
+};
+use super::pattern::ContactPattern;
+use super::stiffness::{
+    cap_cap_stiffness, cap_cylinder_stiffness, cap_wall_stiffness, inclined_cylinder_stiffness,
+    line_contact_load, line_stiffness, LineLaw,
+};
+use rapier3d_f64::math::{Matrix, Vector};
+
+/// The constants of one pair of materials, computed once (the damping calibrations are not
+/// free) and looked up per contact.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PairConstants {
+    /// Effective modulus E* (Pa).
+    pub e_star: f64,
+    /// Coulomb coefficient μ of eq 7.
+    pub friction: f64,
+    /// Coefficient of restitution e.
+    pub restitution: f64,
+    /// Damping ratio ζ of the linear laws (eq 6, `c = 2 ζ sqrt(m k)`).
+    pub damping_ratio: f64,
+    /// Tsuji's α of the Hertz laws (eq 8).
+    pub alpha: f64,
+    /// Whether the force may pull at the end of a contact.
+    pub end: ContactEnd,
+}
+
+/// Settings shared by every contact of a step.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct LawSettings {
+    /// How line contacts turn eq 4 / eq 13 into a force.
+    pub line_law: LineLaw,
+    /// The DEM time step (s), for the stick limit of friction.
+    pub dt: f64,
+}
+
+/// What the contact law needs of a body: its centre of mass and velocities, and its inverse
+/// mass and world inverse inertia (zero for a fixed body or a wall).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Kinematics {
+    /// World centre of mass (m).
+    pub com: Vector,
+    /// Linear velocity (m/s).
+    pub linvel: Vector,
+    /// Angular velocity (rad/s).
+    pub angvel: Vector,
+    /// 1/m (1/kg), 0 for an immovable body.
+    pub inv_mass: f64,
+    /// World inverse inertia tensor (1/(kg m²)), 0 for an immovable body.
+    pub inv_inertia: Matrix,
+}
+
+impl Kinematics {
+    /// An immovable body (a wall, a fixed rod) at rest.
+    pub fn immovable(com: Vector) -> Self {
+        Kinematics {
+            com,
+            linvel: Vector::ZERO,
+            angvel: Vector::ZERO,
+            inv_mass: 0.0,
+            inv_inertia: Matrix::ZERO,
+        }
+    }
+
+    /// Velocity of the body's material point at `p` (m/s).
+    pub fn velocity_at(&self, p: Vector) -> Vector {
+        self.linvel + self.angvel.cross(p - self.com)
+    }
+
+    /// `1/m + (r × u)·I⁻¹(r × u)`: inverse effective mass at `p` along unit `u`.
+    pub fn inv_effective_mass(&self, p: Vector, u: Vector) -> f64 {
+        let ru = (p - self.com).cross(u);
+        self.inv_mass + ru.dot(self.inv_inertia * ru)
+    }
+}
+
+/// A force acting at one point: on the first body, its opposite on the second.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PointForce {
+    /// Application point (m).
+    pub point: Vector,
+    /// Force on the first body (N), normal and tangential parts together.
+    pub force: Vector,
+}
+
+/// The outcome of one contact between two bodies.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ContactForces {
+    /// The pattern: for a rod on a wall the part (line or caps) that carries more of the load.
+    pub pattern: ContactPattern,
+    /// Unit normal, from the second body towards the first.
+    pub normal: Vector,
+    /// Largest overlap of the contact (m).
+    pub overlap: f64,
+    /// Loaded length of a line contact (m), 0 for a point contact.
+    pub contact_length: f64,
+    /// Sum of the normal force magnitudes (N, positive when pushing the bodies apart).
+    pub normal_force: f64,
+    /// Sum of the tangential forces on the first body (N).
+    pub tangential_force: Vector,
+    /// Elastic energy stored in the contact (J).
+    pub elastic_energy: f64,
+    /// The forces, up to three (line part and two caps on a wall).
+    pub parts: [Option<PointForce>; 3],
+}
+
+impl ContactForces {
+    /// Force-weighted contact point (the point of the single part for rod-rod contacts).
+    pub fn point(&self) -> Vector {
+        let (mut sum, mut w) = (Vector::ZERO, 0.0);
+        for p in self.parts.iter().flatten() {
+            let f = p.force.length();
+            sum += p.point * f;
+            w += f;
+        }
+        if w > 0.0 {
+            sum / w
+        } else {
+            self.parts
+                .iter()
+                .flatten()
+                .next()
+                .map_or(Vector::ZERO, |p| p.point)
+        }
+    }
+}
+
+/// One loaded spot: its elastic force and the stiffness and form its damping takes.
+struct Spot {
+    point: Vector,
+    normal: Vector,
+    elastic: f64,
+    /// `c` of eq 5 (N s/m) for a linear spot, or `α sqrt(m k) δ^(1/4)` of eq 8 for Hertz.
+    damping: f64,
+}
+
+/// Normal and friction force of one spot on body 1; `None` if nothing pushes.
+fn spot_force(
+    spot: &Spot,
+    b1: &Kinematics,
+    b2: &Kinematics,
+    pair: &PairConstants,
+    settings: &LawSettings,
+) -> (f64, Vector) {
+    let v_rel = b1.velocity_at(spot.point) - b2.velocity_at(spot.point);
+    let vn = v_rel.dot(spot.normal);
+    let mut fn_ = spot.elastic - spot.damping * vn; // δ̇ = -v_rel·n
+    if pair.end == ContactEnd::NonTensile {
+        fn_ = fn_.max(0.0);
+    }
+    let vt = v_rel - spot.normal * vn;
+    let ft = if vt == Vector::ZERO {
+        Vector::ZERO
+    } else {
+        let t = vt.normalize();
+        let inv_mt = b1.inv_effective_mass(spot.point, t) + b2.inv_effective_mass(spot.point, t);
+        coulomb_friction(fn_, pair.friction, vt, 1.0 / inv_mt, settings.dt)
+    };
+    (fn_, ft)
+}
+
+fn effective_mass(b1: &Kinematics, b2: &Kinematics) -> f64 {
+    1.0 / (b1.inv_mass + b2.inv_mass)
+}
+
+/// Hertz spot of eq 8 with constant `k` (N/m^1.5) at overlap `delta`.
+fn hertz_spot(point: Vector, normal: Vector, k: f64, delta: f64, m: f64, alpha: f64) -> Spot {
+    Spot {
+        point,
+        normal,
+        elastic: k * delta.powf(1.5),
+        damping: alpha * (m * k).sqrt() * delta.powf(0.25),
+    }
+}
+
+/// Elastic force of a line contact whose stiffness per unit length is that of length
+/// `length`, loaded with `integral` (m²) over `loaded` (m), and the spring it acts as there.
+fn line_elastic(
+    law: LineLaw,
+    length: f64,
+    effective_radius: f64,
+    e_star: f64,
+    integral: f64,
+    loaded: f64,
+) -> (f64, f64) {
+    match law {
+        LineLaw::Fitted { max_line_load } => {
+            let k = line_stiffness(length, effective_radius, e_star, max_line_load);
+            (k * integral / length, k * loaded / length)
+        }
+        LineLaw::Exact => {
+            let mean = integral / loaded;
+            let p = line_contact_load(mean, length, effective_radius, e_star) / length * loaded;
+            (p, p / mean)
+        }
+    }
+}
+
+fn finish(
+    pattern: ContactPattern,
+    normal: Vector,
+    overlap: f64,
+    contact_length: f64,
+    elastic_energy: f64,
+    spots: &[Option<Spot>; 3],
+    b1: &Kinematics,
+    b2: &Kinematics,
+    pair: &PairConstants,
+    settings: &LawSettings,
+) -> ContactForces {
+    let mut parts = [None; 3];
+    let (mut normal_force, mut tangential_force) = (0.0, Vector::ZERO);
+    for (part, spot) in parts.iter_mut().zip(spots) {
+        if let Some(spot) = spot {
+            let (fn_, ft) = spot_force(spot, b1, b2, pair, settings);
+            normal_force += fn_;
+            tangential_force += ft;
+            *part = Some(PointForce {
+                point: spot.point,
+                force: spot.normal * fn_ + ft,
+            });
+        }
+    }
+    ContactForces {
+        pattern,
+        normal,
+        overlap,
+        contact_length,
+        normal_force,
+        tangential_force,
+        elastic_energy,
+        parts,
+    }
+}
+
+/// Contact of rod A (body 1) on rod B (body 2), or `None` if they do not touch.
+///
+/// The closest points of the axes give the point pattern (cap on cap, eq 10; cap on cylinder,
+/// eq 11; inclined cylinders, eq 14 at the crossing angle). The parallel law (eqs 12-13, 5)
+/// is evaluated on the common stretch of the axes (its length is the `L` of eq 13), with the
+/// overlap varying linearly between the stretch's ends. **Switch rule:** the pattern whose
+/// elastic force is larger wins. Both describe the same interpenetration: the point law
+/// sees it at one spot, the line law along the stretch; for crossing axes the stretch ends
+/// are clear and the line force vanishes, for axes near parallel the line law takes over as
+/// soon as it carries more. The elastic force is therefore continuous across the
+/// parallel/inclined switch, whatever the overlap; the damping term is not (eq 6 against
+/// eq 8), and jumps between the point patterns are those of the paper's own laws.
+pub fn rod_rod_forces(
+    a: &RodAxis,
+    ka: &Kinematics,
+    b: &RodAxis,
+    kb: &Kinematics,
+    pair: &PairConstants,
+    settings: &LawSettings,
+) -> Option<ContactForces> {
+    let c = rod_rod_contact(a, b)?;
+    let m = effective_mass(ka, kb);
+    let es = pair.e_star;
+    let (pattern, k) = match c.parts {
+        RodRodParts::CapCap => (
+            ContactPattern::CapCap,
+            cap_cap_stiffness(a.radius, b.radius, es),
+        ),
+        RodRodParts::CapOfACylinderOfB => (
+            ContactPattern::CapCylinder,
+            cap_cylinder_stiffness(a.radius, b.radius, es),
+        ),
+        RodRodParts::CapOfBCylinderOfA => (
+            ContactPattern::CapCylinder,
+            cap_cylinder_stiffness(b.radius, a.radius, es),
+        ),
+        RodRodParts::Cylinders { angle } => (
+            ContactPattern::InclinedCylinders,
+            inclined_cylinder_stiffness(a.radius, b.radius, es, angle),
+        ),
+    };
+    let point = hertz_spot(c.point, c.normal, k, c.overlap, m, pair.alpha);
+    // The line alternative along the common stretch.
+    let (lo, hi) = axis_overlap(a, b);
+    let reach = a.radius + b.radius;
+    let depth = |s: f64| {
+        let p = a.point(s);
+        let t = (p - b.center)
+            .dot(b.axis)
+            .clamp(-b.half_length, b.half_length);
+        reach - (p - b.point(t)).length()
+    };
+    let line = if hi > lo {
+        line_profile(depth(lo), depth(hi), hi - lo).map(|profile| (profile, hi - lo))
+    } else {
+        None
+    };
+    if let Some((profile, length)) = line {
+        let re = a.radius * b.radius / reach;
+        let (elastic, k_line) = line_elastic(
+            settings.line_law,
+            length,
+            re,
+            es,
+            profile.integral,
+            profile.loaded_length,
+        );
+        if elastic > point.elastic {
+            let pa = a.point(lo + profile.centroid);
+            let t = (pa - b.center)
+                .dot(b.axis)
+                .clamp(-b.half_length, b.half_length);
+            let gap = pa - b.point(t);
+            let normal = if gap.length() > 0.0 {
+                gap.normalize()
+            } else {
+                c.normal
+            };
+            let delta = reach - gap.length();
+            let spot = Spot {
+                point: b.point(t) + normal * (b.radius - 0.5 * delta),
+                normal,
+                elastic,
+                damping: linear_damping_coefficient(m, k_line, pair.damping_ratio),
+            };
+            let energy = 0.5 * elastic * profile.integral / profile.loaded_length;
+            return Some(finish(
+                ContactPattern::ParallelCylinders,
+                normal,
+                c.overlap,
+                profile.loaded_length,
+                energy,
+                &[Some(spot), None, None],
+                ka,
+                kb,
+                pair,
+                settings,
+            ));
+        }
+    }
+    let energy = 0.4 * point.elastic * c.overlap;
+    Some(finish(
+        pattern,
+        c.normal,
+        c.overlap,
+        0.0,
+        energy,
+        &[Some(point), None, None],
+        ka,
+        kb,
+        pair,
+        settings,
+    ))
+}
+
+/// Contact of a rod (body 1) with the plane wall through `plane_point` with outward normal
+/// `normal` (body 2), or `None` if clear.
+///
+/// The line part along the cylinder's lowest generator follows eqs 3-5 with the rod's
+/// cylinder length as L; each cap carries the penetration beyond the generator with eqs 8-9
+/// (see [`rod_wall_contact`] for why that makes the force continuous from lying flat to
+/// standing on a cap). The reported pattern is the part with the larger elastic force.
+pub fn rod_wall_forces(
+    rod: &RodAxis,
+    kr: &Kinematics,
+    plane_point: Vector,
+    normal: Vector,
+    kw: &Kinematics,
+    pair: &PairConstants,
+    settings: &LawSettings,
+) -> Option<ContactForces> {
+    let c = rod_wall_contact(rod, plane_point, normal)?;
+    let m = effective_mass(kr, kw);
+    let length = 2.0 * rod.half_length;
+    let mut spots: [Option<Spot>; 3] = [None, None, None];
+    let (mut line_elastic_force, mut cap_elastic_force) = (0.0, 0.0f64);
+    let (mut overlap, mut contact_length, mut energy) = (0.0f64, 0.0, 0.0);
+    if let Some(line) = c.line {
+        let (elastic, k_line) = line_elastic(
+            settings.line_law,
+            length,
+            rod.radius,
+            pair.e_star,
+            line.profile.integral,
+            line.profile.loaded_length,
+        );
+        line_elastic_force = elastic;
+        overlap = line.max_overlap;
+        contact_length = line.profile.loaded_length;
+        energy += 0.5 * elastic * line.profile.integral / line.profile.loaded_length;
+        spots[0] = Some(Spot {
+            point: line.point,
+            normal,
+            elastic,
+            damping: linear_damping_coefficient(m, k_line, pair.damping_ratio),
+        });
+    }
+    let k_cap = cap_wall_stiffness(rod.radius, pair.e_star);
+    for (i, cap) in c.caps.iter().enumerate() {
+        if let Some(cap) = cap {
+            let spot = hertz_spot(cap.point, normal, k_cap, cap.overlap, m, pair.alpha);
+            cap_elastic_force = cap_elastic_force.max(spot.elastic);
+            overlap = overlap.max(cap.overlap);
+            energy += 0.4 * spot.elastic * cap.overlap;
+            spots[1 + i] = Some(spot);
+        }
+    }
+    let pattern = if line_elastic_force >= cap_elastic_force {
+        ContactPattern::CylinderWall
+    } else {
+        ContactPattern::CapWall
+    };
+    Some(finish(
+        pattern,
+        normal,
+        overlap,
+        contact_length,
+        energy,
+        &spots,
+        kr,
+        kw,
+        pair,
+        settings,
+    ))
+}

@@ -1,0 +1,79 @@
+//! # rapier-rods
+//!
+//! Discrete Element Method physics of rod-like particles (spherocylinders: a cylinder of length
+//! L capped by two hemispheres of radius r) on the rapier physics engine, after M. Saeki and
+//! R. Arai, *Inclined chute flow of rod-like particles using the discrete element method*.
+//!
+//! Rapier supplies the bodies, capsule colliders, broad phase and integrator (symplectic Euler,
+//! quaternions, the gyroscopic term of Euler's equations, eq 2). This crate supplies the
+//! paper's compliant contact laws, one per contact pattern, applied as external forces before
+//! each step, and [`DemHooks`], which switches rapier's own constraint contacts off for the
+//! pairs the DEM handles while the rest of the app keeps stock rapier.
+//!
+//! | pattern | law | equations |
+//! |---|---|---|
+//! | cylinder on wall | line contact, linear spring | 3-5 |
+//! | cap on wall | Hertz | 8-9 |
+//! | cap on cap | Hertz | 8, 10 |
+//! | cap on cylinder | Hertz | 8, 11 |
+//! | parallel cylinders | line contact, linear spring | 12-13, 5 |
+//! | inclined cylinders | Hertz, elliptic | 8, 14-19 |
+//!
+//! The laws are pure functions in [`contact`]; [`DemPipeline`] is the edge that reads rapier's
+//! poses and writes forces; [`RodWorld`] owns a whole world for the common case.
+//!
+//! ## In an existing rapier app
+//! ```no_run
+//! use rapier_rods::prelude::*;
+//! # let mut world = PhysicsWorld::new();
+//! let mut dem = DemPipeline::new(MaterialSet::paper());
+//! let brass = dem.materials().id("brass").unwrap();
+//! dem.insert_rod(RodBuilder::new(1.98e-3, 117.04e-3, brass)
+//!     .translation(Vector::new(0.0, 0.0, 0.05)), &mut world.bodies, &mut world.colliders)?;
+//! dem.configure(&mut world.integration_parameters, 2e-7);
+//! for _ in 0..1000 {
+//!     dem.apply_forces(&world.integration_parameters, &mut world.bodies,
+//!         &world.colliders, &world.narrow_phase);
+//!     world.step_with_events(&dem.hooks(), &());
+//! }
+//! # Ok::<(), rapier_rods::DemError>(())
+//! ```
+//!
+//! ## Choices the paper leaves open
+//! Each is documented where it is made: effective mass and the tensile end in
+//! [`contact::damping`], the zero-slip friction in [`contact::friction`], the parallel/inclined
+//! switch in [`contact::law::rod_rod_forces`], line/cap on a wall in
+//! [`contact::geometry::rod_wall_contact`], the line-fit load range in [`contact::LineLaw`],
+//! densities in [`Material`], friction and restitution defaults in [`PairProperties`], the
+//! time step in [`timestep`].
+
+pub mod contact;
+mod error;
+mod hooks;
+mod material;
+mod pipeline;
+mod registry;
+mod rod;
+pub mod timestep;
+mod wall;
+mod world;
+
+pub use error::DemError;
+pub use hooks::DemHooks;
+pub use material::{Material, MaterialId, MaterialSet, PairProperties};
+pub use pipeline::{ContactRecord, DemPipeline, DemSettings, RodHandle, WallHandle};
+pub use rod::{RodBuilder, RodShape};
+pub use timestep::PatternLaw;
+pub use wall::{WallBuilder, WallShape};
+pub use world::{RodWorld, TimeStepReport};
+
+/// Everything a rapier app needs to add rods, with rapier's prelude.
+pub mod prelude {
+    pub use crate::contact::{ContactEnd, ContactPattern, LineLaw};
+    pub use crate::{
+        ContactRecord, DemError, DemHooks, DemPipeline, DemSettings, Material, MaterialId,
+        MaterialSet, PairProperties, RodBuilder, RodHandle, RodShape, RodWorld, WallBuilder,
+        WallHandle,
+    };
+    pub use rapier3d_f64::prelude::*;
+}

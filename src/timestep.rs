@@ -1,0 +1,142 @@
+//! The DEM time step from the stiffest contact of a scene.
+//!
+//! An explicit step resolves a contact only if it takes many steps through it. For every pair
+//! of rod kinds (and rod kind and wall material) that can touch, and every pattern between
+//! them, the contact duration is computed from the law's stiffness and the effective mass;
+//! the step is a fixed fraction of the shortest:
+//!
+//! - linear laws (eqs 5-6): the undamped half period `π sqrt(m*/k)` (damping only lengthens it);
+//! - Hertz laws (eq 8): `3.2181 (m*² / (k² v))^(1/5)`, the duration of an undamped Hertz impact at
+//!   approach speed `v` (Johnson §11.4: `2.87 (m*² / (R* E*² v))^(1/5)` when `k = 4/3 E* sqrt(R*)`),
+//!   at the scene's reference impact speed.
+//!
+//! The inclined law is taken at 15°; near the parallel switch its local stiffness can reach
+//! 1.5 times the line law's (`d(kδ^1.5)/dδ = 1.5 F/δ` where the two forces are equal), which
+//! the fraction covers.
+
+use crate::contact::stiffness::{
+    cap_cap_stiffness, cap_cylinder_stiffness, cap_wall_stiffness, inclined_cylinder_stiffness,
+    line_stiffness, DEFAULT_MAX_LINE_LOAD,
+};
+use crate::contact::{ContactPattern, LineLaw, PairConstants};
+use crate::rod::RodShape;
+use std::f64::consts::PI;
+
+/// Dimensionless duration of the undamped Hertz impact `x'' = -x^1.5`, `x'(0) = 1`.
+pub const HERTZ_DURATION: f64 = 3.2181;
+
+/// Default fraction of the shortest contact duration taken as the step: 1/30, for which a
+/// linear or Hertz impact rebounds within about 1% of its e (measured in
+/// `tests/impacts.rs`).
+pub const DEFAULT_STEP_FRACTION: f64 = 1.0 / 30.0;
+
+/// A step longer than this fraction of the shortest contact is refused: fewer than five steps
+/// per contact no longer resolves the rebound (symplectic Euler on a linear spring is unstable
+/// beyond `2/π` of the half period; a step of 1/5 leaves a margin for damping and the Hertz
+/// stiffening).
+pub const MAX_STEP_FRACTION: f64 = 0.2;
+
+/// Reference impact speed (m/s) for the Hertz durations unless the scene says otherwise.
+pub const DEFAULT_IMPACT_SPEED: f64 = 1.0;
+
+/// One pattern's law between two kinds of body.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PatternLaw {
+    /// The pattern.
+    pub pattern: ContactPattern,
+    /// Stiffness: N/m (linear) or N/m^1.5 (Hertz).
+    pub k: f64,
+    /// Effective mass (kg).
+    pub mass: f64,
+    /// Damping: `c` (N s/m) of eq 6 for linear laws, α of eq 8 for Hertz.
+    pub damping: f64,
+    /// Contact duration (s), see the module doc.
+    pub contact_time: f64,
+}
+
+/// Stiffness and duration of each pattern between a rod and a wall (`other = None`) or a rod.
+pub fn pattern_laws(
+    rod: (RodShape, f64),
+    other: Option<(RodShape, f64)>,
+    constants: &PairConstants,
+    line_law: LineLaw,
+    impact_speed: f64,
+) -> Vec<PatternLaw> {
+    let max_line_load = match line_law {
+        LineLaw::Fitted { max_line_load } => max_line_load,
+        LineLaw::Exact => DEFAULT_MAX_LINE_LOAD,
+    };
+    let (shape, m1) = rod;
+    let es = constants.e_star;
+    let r = shape.radius;
+    let linear = |pattern, k: f64, m: f64| PatternLaw {
+        pattern,
+        k,
+        mass: m,
+        damping: 2.0 * constants.damping_ratio * (m * k).sqrt(),
+        contact_time: PI * (m / k).sqrt(),
+    };
+    let hertz = |pattern, k: f64, m: f64| PatternLaw {
+        pattern,
+        k,
+        mass: m,
+        damping: constants.alpha,
+        contact_time: HERTZ_DURATION * (m * m / (k * k * impact_speed)).powf(0.2),
+    };
+    let mut laws = Vec::new();
+    match other {
+        None => {
+            if shape.length > 0.0 {
+                laws.push(linear(
+                    ContactPattern::CylinderWall,
+                    line_stiffness(shape.length, r, es, max_line_load),
+                    m1,
+                ));
+            }
+            laws.push(hertz(
+                ContactPattern::CapWall,
+                cap_wall_stiffness(r, es),
+                m1,
+            ));
+        }
+        Some((shape2, m2)) => {
+            let m = if m2.is_finite() {
+                m1 * m2 / (m1 + m2)
+            } else {
+                m1
+            };
+            let r2 = shape2.radius;
+            laws.push(hertz(
+                ContactPattern::CapCap,
+                cap_cap_stiffness(r, r2, es),
+                m,
+            ));
+            if shape.length > 0.0 || shape2.length > 0.0 {
+                laws.push(hertz(
+                    ContactPattern::CapCylinder,
+                    cap_cylinder_stiffness(r, r2, es).max(cap_cylinder_stiffness(r2, r, es)),
+                    m,
+                ));
+            }
+            if shape.length > 0.0 && shape2.length > 0.0 {
+                let overlap = shape.length.min(shape2.length);
+                laws.push(linear(
+                    ContactPattern::ParallelCylinders,
+                    line_stiffness(overlap, r * r2 / (r + r2), es, max_line_load),
+                    m,
+                ));
+                laws.push(hertz(
+                    ContactPattern::InclinedCylinders,
+                    inclined_cylinder_stiffness(r, r2, es, 15f64.to_radians()),
+                    m,
+                ));
+            }
+        }
+    }
+    laws
+}
+
+/// The step for the shortest contact duration `shortest` (s) at `fraction` of it.
+pub fn step_for(shortest: f64, fraction: f64) -> f64 {
+    shortest * fraction
+}

@@ -1,0 +1,286 @@
+//! [`RodWorld`]: a convenience world that owns rapier's sets and a [`DemPipeline`], picks a
+//! stable DEM time step from the stiffest contact in the scene, and advances simulated time.
+
+use crate::error::DemError;
+use crate::material::{MaterialId, MaterialSet};
+use crate::pipeline::{ContactRecord, DemPipeline, DemSettings, RodHandle, WallHandle};
+use crate::rod::{RodBuilder, RodShape};
+use crate::timestep::{
+    pattern_laws, PatternLaw, DEFAULT_IMPACT_SPEED, DEFAULT_STEP_FRACTION, MAX_STEP_FRACTION,
+};
+use crate::wall::WallBuilder;
+use rapier3d_f64::dynamics::RigidBody;
+use rapier3d_f64::math::Vector;
+use rapier3d_f64::pipeline::PhysicsWorld;
+
+/// The laws of the scene and the step they call for.
+#[derive(Clone, Debug, PartialEq)]
+pub struct TimeStepReport {
+    /// Every pattern between every pair of body kinds that can touch:
+    /// (rod material, other material (rod's or wall's), whether the other is a wall, law).
+    pub laws: Vec<(MaterialId, MaterialId, bool, PatternLaw)>,
+    /// Shortest contact duration (s).
+    pub shortest_contact: f64,
+    /// The step chosen: [`DEFAULT_STEP_FRACTION`] of the shortest duration (s).
+    pub time_step: f64,
+    /// The longest step accepted: [`MAX_STEP_FRACTION`] of it (s).
+    pub max_time_step: f64,
+}
+
+/// A rapier world with rods, walls and the DEM.
+pub struct RodWorld {
+    /// Rapier's state: bodies, colliders, broad and narrow phase, integration parameters.
+    pub physics: PhysicsWorld,
+    /// The DEM stage.
+    pub dem: DemPipeline,
+    walls: Vec<(WallHandle, MaterialId)>,
+    impact_speed: f64,
+    time: f64,
+    steps: u64,
+    primed: bool,
+}
+
+impl RodWorld {
+    /// An empty world with gravity `(0, 0, -9.81)` m/s².
+    pub fn new(materials: MaterialSet) -> Self {
+        Self::with_settings(materials, DemSettings::default())
+    }
+
+    /// An empty world with explicit DEM settings.
+    pub fn with_settings(materials: MaterialSet, settings: DemSettings) -> Self {
+        let mut physics = PhysicsWorld::new();
+        physics.gravity = Vector::new(0.0, 0.0, -9.81);
+        RodWorld {
+            physics,
+            dem: DemPipeline::with_settings(materials, settings),
+            walls: Vec::new(),
+            impact_speed: DEFAULT_IMPACT_SPEED,
+            time: 0.0,
+            steps: 0,
+            primed: false,
+        }
+    }
+
+    /// Sets gravity (m/s²).
+    pub fn set_gravity(&mut self, g: Vector) {
+        self.physics.gravity = g;
+    }
+
+    /// Sets the approach speed (m/s) at which Hertz contact durations are evaluated for the
+    /// time step (default 1 m/s): the fastest impact the scene should resolve.
+    pub fn set_impact_speed(&mut self, v: f64) -> Result<(), DemError> {
+        if !(v > 0.0 && v.is_finite()) {
+            return Err(DemError::invalid(
+                "impact_speed",
+                v,
+                "must be a positive speed in m/s",
+            ));
+        }
+        self.impact_speed = v;
+        Ok(())
+    }
+
+    /// Adds a rod.
+    pub fn insert_rod(&mut self, rod: RodBuilder) -> Result<RodHandle, DemError> {
+        let p = &mut self.physics;
+        self.primed = false;
+        self.dem.insert_rod(rod, &mut p.bodies, &mut p.colliders)
+    }
+
+    /// Adds a wall.
+    pub fn insert_wall(&mut self, wall: WallBuilder) -> Result<WallHandle, DemError> {
+        let p = &mut self.physics;
+        let material = wall.material;
+        self.primed = false;
+        let h = self
+            .dem
+            .insert_wall(wall, &mut p.bodies, &mut p.colliders)?;
+        self.walls.push((h, material));
+        Ok(h)
+    }
+
+    /// The laws between every pair of body kinds present, and the step they call for.
+    pub fn time_step_report(&self) -> TimeStepReport {
+        let mut kinds: Vec<(RodShape, MaterialId, f64, bool)> = Vec::new();
+        for (h, shape, mat) in self.dem.rods() {
+            let fixed = self.physics.bodies[h.body].is_fixed();
+            let mass = shape.mass(self.dem.materials().get(mat).density);
+            let kind = (shape, mat, mass, fixed);
+            if !kinds.contains(&kind) {
+                kinds.push(kind);
+            }
+        }
+        let mut wall_materials: Vec<MaterialId> = self.walls.iter().map(|w| w.1).collect();
+        wall_materials.sort();
+        wall_materials.dedup();
+        let line_law = self.dem.settings().line_law;
+        let mut laws = Vec::new();
+        for (i, &(s1, m1, mass1, fixed1)) in kinds.iter().enumerate() {
+            if fixed1 {
+                continue;
+            }
+            for &w in &wall_materials {
+                let c = self.dem.pair_constants(m1, w);
+                for law in pattern_laws((s1, mass1), None, c, line_law, self.impact_speed) {
+                    laws.push((m1, w, true, law));
+                }
+            }
+            for (j, &(s2, m2, mass2, fixed2)) in kinds.iter().enumerate() {
+                if j < i && !fixed2 {
+                    continue;
+                }
+                let c = self.dem.pair_constants(m1, m2);
+                let other_mass = if fixed2 { f64::INFINITY } else { mass2 };
+                for law in pattern_laws(
+                    (s1, mass1),
+                    Some((s2, other_mass)),
+                    c,
+                    line_law,
+                    self.impact_speed,
+                ) {
+                    laws.push((m1, m2, false, law));
+                }
+            }
+        }
+        let shortest = laws
+            .iter()
+            .map(|l| l.3.contact_time)
+            .fold(f64::INFINITY, f64::min);
+        TimeStepReport {
+            laws,
+            shortest_contact: shortest,
+            time_step: shortest * DEFAULT_STEP_FRACTION,
+            max_time_step: shortest * MAX_STEP_FRACTION,
+        }
+    }
+
+    /// Uses the automatic step of [`RodWorld::time_step_report`]; returns it (s).
+    pub fn use_auto_time_step(&mut self) -> f64 {
+        let dt = self.time_step_report().time_step;
+        self.configure(dt);
+        dt
+    }
+
+    /// Uses the step `dt` (s); refused above [`MAX_STEP_FRACTION`] of the shortest contact.
+    /// Returns a warning if `dt` is longer than the automatic step.
+    pub fn set_time_step(&mut self, dt: f64) -> Result<Option<String>, DemError> {
+        let report = self.time_step_report();
+        if !(dt > 0.0 && dt.is_finite()) {
+            return Err(DemError::invalid(
+                "time_step",
+                dt,
+                "must be a positive number of seconds",
+            ));
+        }
+        if dt > report.max_time_step {
+            return Err(DemError::invalid(
+                "time_step",
+                dt,
+                &format!(
+                    "exceeds the stability limit {:.3e} s (1/5 of the shortest contact, {:.3e} s)",
+                    report.max_time_step, report.shortest_contact
+                ),
+            ));
+        }
+        self.configure(dt);
+        Ok((dt > report.time_step * 1.000001).then(|| {
+            format!(
+                "time step {dt:.3e} s is longer than the automatic {:.3e} s: rebounds may be off by more than 1%",
+                report.time_step
+            )
+        }))
+    }
+
+    fn configure(&mut self, dt: f64) {
+        self.dem
+            .configure(&mut self.physics.integration_parameters, dt);
+        self.primed = false;
+    }
+
+    /// The current step (s).
+    pub fn time_step(&self) -> f64 {
+        self.physics.integration_parameters.dt
+    }
+
+    /// One DEM step: contact forces, then rapier's step with the DEM hooks.
+    pub fn step(&mut self) {
+        if !self.primed {
+            // Fill the pair list before the first forces are needed.
+            if self.physics.integration_parameters.num_solver_iterations != 1 {
+                self.use_auto_time_step();
+            }
+            let hooks = self.dem.hooks();
+            self.physics.detect_collisions(&hooks, &());
+            self.primed = true;
+        }
+        let p = &mut self.physics;
+        self.dem.apply_forces(
+            &p.integration_parameters,
+            &mut p.bodies,
+            &p.colliders,
+            &p.narrow_phase,
+        );
+        self.physics.step_with_events(&self.dem.hooks(), &());
+        self.time += self.physics.integration_parameters.dt;
+        self.steps += 1;
+    }
+
+    /// Advances by `duration` (s), in whole steps (the last one may end past it by less than a step).
+    pub fn advance(&mut self, duration: f64) {
+        let end = self.time + duration;
+        while self.time < end - 1e-9 * self.time_step() {
+            self.step();
+        }
+    }
+
+    /// Simulated time (s).
+    pub fn time(&self) -> f64 {
+        self.time
+    }
+
+    /// Steps taken.
+    pub fn steps(&self) -> u64 {
+        self.steps
+    }
+
+    /// The contacts of the last step.
+    pub fn contacts(&self) -> &[ContactRecord] {
+        self.dem.contacts()
+    }
+
+    /// A rod's body.
+    pub fn rod_body(&self, rod: RodHandle) -> &RigidBody {
+        &self.physics.bodies[rod.body]
+    }
+
+    /// Kinetic energy of all rods (J).
+    pub fn kinetic_energy(&self) -> f64 {
+        self.dem
+            .rods()
+            .map(|(h, _, _)| self.physics.bodies[h.body].kinetic_energy())
+            .sum()
+    }
+
+    /// Potential energy of the rods in gravity, relative to the origin (J).
+    pub fn potential_energy(&self) -> f64 {
+        self.dem
+            .rods()
+            .map(|(h, _, _)| {
+                let rb = &self.physics.bodies[h.body];
+                if rb.is_dynamic() {
+                    -rb.mass() * self.physics.gravity.dot(rb.center_of_mass())
+                } else {
+                    0.0
+                }
+            })
+            .sum()
+    }
+
+    /// Elastic energy stored in the contacts of the last step (J).
+    pub fn elastic_energy(&self) -> f64 {
+        self.contacts()
+            .iter()
+            .map(|c| c.forces.elastic_energy)
+            .sum()
+    }
+}
