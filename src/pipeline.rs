@@ -122,6 +122,8 @@ pub struct DemPipeline {
     rods: Vec<RodEntry>,
     accumulated: Vec<(Vector, Vector)>,
     had_force: Vec<bool>,
+    /// Each rod's velocities at the last call, for the centred velocities of the dashpots.
+    previous_velocity: Vec<(Vector, Vector)>,
     contacts: Vec<ContactRecord>,
     smallest_radius: f64,
 }
@@ -143,6 +145,7 @@ impl DemPipeline {
             rods: Vec::new(),
             accumulated: Vec::new(),
             had_force: Vec::new(),
+            previous_velocity: Vec::new(),
             contacts: Vec::new(),
             smallest_radius: f64::INFINITY,
         }
@@ -208,6 +211,7 @@ impl DemPipeline {
         });
         self.accumulated.push((Vector::ZERO, Vector::ZERO));
         self.had_force.push(false);
+        self.previous_velocity.push((rod.linvel, rod.angvel));
         self.smallest_radius = self.smallest_radius.min(rod.shape.radius);
         Ok(handle)
     }
@@ -385,32 +389,22 @@ impl DemPipeline {
                 unreachable!()
             };
             let axis = rod_axis(c_rod, shape);
-            let k_rod = kinematics(b_rod);
+            let k_rod = kinematics(b_rod, self.previous_velocity[index as usize]);
             let forces = match other.kind {
-                EntityKind::Rod { shape: shape2, .. } => {
+                EntityKind::Rod {
+                    shape: shape2,
+                    index: j,
+                } => {
                     let axis2 = rod_axis(c_other, shape2);
-                    rod_rod_forces(
-                        &axis,
-                        &k_rod,
-                        &axis2,
-                        &kinematics(b_other),
-                        constants,
-                        &settings,
-                    )
+                    let k2 = kinematics(b_other, self.previous_velocity[j as usize]);
+                    rod_rod_forces(&axis, &k_rod, &axis2, &k2, constants, &settings)
                 }
                 EntityKind::Wall { shape: wall } => {
                     let a = axis.point(-axis.half_length);
                     let b = axis.point(axis.half_length);
                     let (p, n) = wall.plane_for(c_other.position(), a, b);
-                    rod_wall_forces(
-                        &axis,
-                        &k_rod,
-                        p,
-                        n,
-                        &kinematics(b_other),
-                        constants,
-                        &settings,
-                    )
+                    let k2 = kinematics(b_other, (b_other.linvel(), b_other.angvel()));
+                    rod_wall_forces(&axis, &k_rod, p, n, &k2, constants, &settings)
                 }
             };
             let Some(forces) = forces else { continue };
@@ -433,6 +427,11 @@ impl DemPipeline {
                 body2: other.body,
                 forces,
             });
+        }
+        for (rod, previous) in self.rods.iter().zip(self.previous_velocity.iter_mut()) {
+            if let Some(rb) = bodies.get(rod.handle.body) {
+                *previous = (rb.linvel(), rb.angvel());
+            }
         }
         for (rod, (acc, had)) in self
             .rods
@@ -466,15 +465,22 @@ fn rod_axis(collider: &Collider, shape: RodShape) -> RodAxis {
 }
 
 /// The law's view of a body: dynamic bodies with their inverse mass and inertia, all others
-/// immovable but with their velocity (a kinematic wall moves).
-fn kinematics(rb: &RigidBody) -> Kinematics {
+/// immovable but with their velocity (a kinematic wall moves). `previous` is the body's
+/// velocity one step ago, for the velocities at the positions' time (see
+/// [`Kinematics::linvel_now`]).
+fn kinematics(rb: &RigidBody, previous: (Vector, Vector)) -> Kinematics {
     let mp = rb.mass_properties();
+    let (v, w) = (rb.linvel(), rb.angvel());
+    let linvel_now = 1.5 * v - 0.5 * previous.0;
+    let angvel_now = 1.5 * w - 0.5 * previous.1;
     if rb.is_dynamic() {
         let i = mp.effective_world_inv_inertia;
         Kinematics {
             com: mp.world_com,
-            linvel: rb.linvel(),
-            angvel: rb.angvel(),
+            linvel: v,
+            angvel: w,
+            linvel_now,
+            angvel_now,
             inv_mass: 1.0 / rb.mass(),
             inv_inertia: Matrix::from_cols(
                 Vector::new(i.m11, i.m12, i.m13),
@@ -484,8 +490,10 @@ fn kinematics(rb: &RigidBody) -> Kinematics {
         }
     } else {
         Kinematics {
-            linvel: rb.linvel(),
-            angvel: rb.angvel(),
+            linvel: v,
+            angvel: w,
+            linvel_now,
+            angvel_now,
             ..Kinematics::immovable(mp.world_com)
         }
     }

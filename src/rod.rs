@@ -237,7 +237,7 @@ mod tests {
             length: 117.04e-3,
         };
         let capsule = rapier3d_f64::parry::shape::Capsule::new_z(0.5 * s.length, s.radius);
-        let mp = capsule.mass_properties(8530.0);
+        let mp = rapier3d_f64::geometry::Shape::mass_properties(&capsule, 8530.0);
         let (ix, iz) = s.principal_inertia(8530.0);
         assert!((mp.mass() / s.mass(8530.0) - 1.0).abs() < 1e-12);
         let p = mp.principal_inertia();

@@ -101,13 +101,19 @@ impl RodWorld {
 
     /// The laws between every pair of body kinds present, and the step they call for.
     pub fn time_step_report(&self) -> TimeStepReport {
+        // Kinds of rod (shape, material, mass, fixed) and how many of each.
         let mut kinds: Vec<(RodShape, MaterialId, f64, bool)> = Vec::new();
+        let mut counts: Vec<usize> = Vec::new();
         for (h, shape, mat) in self.dem.rods() {
-            let fixed = self.physics.bodies[h.body].is_fixed();
+            let fixed = !self.physics.bodies[h.body].is_dynamic();
             let mass = shape.mass(self.dem.materials().get(mat).density);
             let kind = (shape, mat, mass, fixed);
-            if !kinds.contains(&kind) {
-                kinds.push(kind);
+            match kinds.iter().position(|k| *k == kind) {
+                Some(i) => counts[i] += 1,
+                None => {
+                    kinds.push(kind);
+                    counts.push(1);
+                }
             }
         }
         let mut wall_materials: Vec<MaterialId> = self.walls.iter().map(|w| w.1).collect();
@@ -126,7 +132,8 @@ impl RodWorld {
                 }
             }
             for (j, &(s2, m2, mass2, fixed2)) in kinds.iter().enumerate() {
-                if j < i && !fixed2 {
+                // each unordered pair of free kinds once; a kind with itself only if two exist
+                if (j < i && !fixed2) || (j == i && counts[i] < 2) {
                     continue;
                 }
                 let c = self.dem.pair_constants(m1, m2);
@@ -154,11 +161,19 @@ impl RodWorld {
         }
     }
 
-    /// Uses the automatic step of [`RodWorld::time_step_report`]; returns it (s).
-    pub fn use_auto_time_step(&mut self) -> f64 {
+    /// Uses the automatic step of [`RodWorld::time_step_report`]; returns it (s). Refused
+    /// when no contact can happen in the scene (nothing to take the step from).
+    pub fn use_auto_time_step(&mut self) -> Result<f64, DemError> {
         let dt = self.time_step_report().time_step;
+        if !dt.is_finite() {
+            return Err(DemError::invalid(
+                "time_step",
+                "auto",
+                "no contact can happen in this scene: give the step in seconds",
+            ));
+        }
         self.configure(dt);
-        dt
+        Ok(dt)
     }
 
     /// Uses the step `dt` (s); refused above [`MAX_STEP_FRACTION`] of the shortest contact.
@@ -205,12 +220,20 @@ impl RodWorld {
     /// One DEM step: contact forces, then rapier's step with the DEM hooks.
     pub fn step(&mut self) {
         if !self.primed {
-            // Fill the pair list before the first forces are needed.
             if self.physics.integration_parameters.num_solver_iterations != 1 {
-                self.use_auto_time_step();
+                // Never configured: the automatic step, or rapier's own if there is none.
+                let dt = self.time_step_report().time_step;
+                let dt = if dt.is_finite() { dt } else { self.time_step() };
+                self.configure(dt);
             }
-            let hooks = self.dem.hooks();
-            self.physics.detect_collisions(&hooks, &());
+            // Fill the pair list before the first forces are needed: a step of zero length
+            // applies the user changes and runs collision detection without moving anything.
+            // (The collision pipeline alone would consume the new bodies' change flags before
+            // the physics pipeline could put them into its islands.)
+            let dt = self.physics.integration_parameters.dt;
+            self.physics.integration_parameters.dt = 0.0;
+            self.physics.step_with_events(&self.dem.hooks(), &());
+            self.physics.integration_parameters.dt = dt;
             self.primed = true;
         }
         let p = &mut self.physics;

@@ -50,6 +50,15 @@ pub struct Kinematics {
     pub linvel: Vector,
     /// Angular velocity (rad/s).
     pub angvel: Vector,
+    /// Linear velocity at the time of the positions (m/s). Rapier's symplectic Euler is a
+    /// leapfrog: positions at t_n, velocities at t_n - Δt/2. The dashpots of eqs 5 and 8
+    /// want δ̇ at t_n; the pipeline extrapolates, `1.5 v_n - 0.5 v_(n-1)`. Acting on the
+    /// lagging velocity instead is a first-order error in the rebound (+2.5% at e = 0.3 with
+    /// 30 steps a contact); extrapolated, under 0.1%. At rest the two are equal, so the static
+    /// overlap is untouched.
+    pub linvel_now: Vector,
+    /// Angular velocity at the time of the positions (rad/s), as `linvel_now`.
+    pub angvel_now: Vector,
     /// 1/m (1/kg), 0 for an immovable body.
     pub inv_mass: f64,
     /// World inverse inertia tensor (1/(kg m²)), 0 for an immovable body.
@@ -63,6 +72,8 @@ impl Kinematics {
             com,
             linvel: Vector::ZERO,
             angvel: Vector::ZERO,
+            linvel_now: Vector::ZERO,
+            angvel_now: Vector::ZERO,
             inv_mass: 0.0,
             inv_inertia: Matrix::ZERO,
         }
@@ -71,6 +82,11 @@ impl Kinematics {
     /// Velocity of the body's material point at `p` (m/s).
     pub fn velocity_at(&self, p: Vector) -> Vector {
         self.linvel + self.angvel.cross(p - self.com)
+    }
+
+    /// Velocity at `p` at the time of the positions (m/s), see [`Kinematics::linvel_now`].
+    pub fn velocity_now_at(&self, p: Vector) -> Vector {
+        self.linvel_now + self.angvel_now.cross(p - self.com)
     }
 
     /// `1/m + (r × u)·I⁻¹(r × u)`: inverse effective mass at `p` along unit `u`.
@@ -138,6 +154,8 @@ struct Spot {
     elastic: f64,
     /// `c` of eq 5 (N s/m) for a linear spot, or `α sqrt(m k) δ^(1/4)` of eq 8 for Hertz.
     damping: f64,
+    /// The overlap (m) of a linear spot, for the onset correction; 0 for Hertz spots.
+    linear_overlap: f64,
 }
 
 /// Normal and friction force of one spot on body 1; `None` if nothing pushes.
@@ -150,7 +168,24 @@ fn spot_force(
 ) -> (f64, Vector) {
     let v_rel = b1.velocity_at(spot.point) - b2.velocity_at(spot.point);
     let vn = v_rel.dot(spot.normal);
-    let mut fn_ = spot.elastic - spot.damping * vn; // δ̇ = -v_rel·n
+    let rate = -vn; // δ̇
+                    // The dashpot acts on δ̇ at t_n, from the velocities extrapolated to t_n (see
+                    // [`Kinematics::linvel_now`]); friction acts on rapier's velocities, the ones the step
+                    // will update.
+    let rate_now =
+        -(b1.velocity_now_at(spot.point) - b2.velocity_now_at(spot.point)).dot(spot.normal);
+    let mut damping_force = spot.damping * rate_now;
+    {
+        // Onset correction. The dashpot force jumps to c δ̇ when the contact begins, inside a
+        // step. The force at t_n stands for [t_n - Δt/2, t_n + Δt/2], while the exact
+        // damping impulse since the onset is ∫ c δ̇ dt = c δ_n: a contact that began during
+        // the last step (δ < δ̇ Δt) gets the difference, c (δ_n - δ̇ Δt/2).
+        if spot.linear_overlap > 0.0 && rate > 0.0 && spot.linear_overlap < rate * settings.dt {
+            damping_force +=
+                spot.damping * (spot.linear_overlap - 0.5 * rate * settings.dt) / settings.dt;
+        }
+    }
+    let mut fn_ = spot.elastic + damping_force;
     if pair.end == ContactEnd::NonTensile {
         fn_ = fn_.max(0.0);
     }
@@ -176,6 +211,7 @@ fn hertz_spot(point: Vector, normal: Vector, k: f64, delta: f64, m: f64, alpha: 
         normal,
         elastic: k * delta.powf(1.5),
         damping: alpha * (m * k).sqrt() * delta.powf(0.25),
+        linear_overlap: 0.0,
     }
 }
 
@@ -323,6 +359,7 @@ pub fn rod_rod_forces(
                 normal,
                 elastic,
                 damping: linear_damping_coefficient(m, k_line, pair.damping_ratio),
+                linear_overlap: delta,
             };
             let energy = 0.5 * elastic * profile.integral / profile.loaded_length;
             return Some(finish(
@@ -394,6 +431,7 @@ pub fn rod_wall_forces(
             normal,
             elastic,
             damping: linear_damping_coefficient(m, k_line, pair.damping_ratio),
+            linear_overlap: line.profile.integral / line.profile.loaded_length,
         });
     }
     let k_cap = cap_wall_stiffness(rod.radius, pair.e_star);
