@@ -51,6 +51,7 @@ pub mod contact;
 mod error;
 mod hooks;
 mod material;
+pub mod output;
 mod pipeline;
 mod registry;
 mod rod;

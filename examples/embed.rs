@@ -1,0 +1,110 @@
+//! An ordinary rapier app (its own sets and pipeline, a few stock cuboids on a floor) that
+//! gains rods in a few lines. The cuboids keep rapier's contacts; the rods touch the floor and
+//! each other with the paper's laws.
+//!
+//! `cargo run --release --example embed`
+
+use rapier_rods::prelude::*;
+
+fn main() -> Result<(), DemError> {
+    // --- the existing app ---
+    let mut bodies = RigidBodySet::new();
+    let mut colliders = ColliderSet::new();
+    let floor = bodies.insert(RigidBodyBuilder::fixed());
+    let floor_collider = colliders.insert_with_parent(
+        ColliderBuilder::cuboid(0.5, 0.5, 0.05).translation(Vector::new(0.0, 0.0, -0.05)),
+        floor,
+        &mut bodies,
+    );
+    let mut boxes = Vec::new();
+    for i in 0..3 {
+        let b = bodies.insert(RigidBodyBuilder::dynamic().translation(Vector::new(
+            -0.2 + 0.2 * i as f64,
+            0.2,
+            0.03,
+        )));
+        colliders.insert_with_parent(
+            ColliderBuilder::cuboid(0.03, 0.03, 0.03).density(1000.0),
+            b,
+            &mut bodies,
+        );
+        boxes.push(b);
+    }
+    let mut params = IntegrationParameters::default();
+    let mut pipeline = PhysicsPipeline::new();
+    let mut islands = IslandManager::new();
+    let mut broad_phase = DefaultBroadPhase::default();
+    let mut narrow_phase = NarrowPhase::new();
+    let (mut impulse_joints, mut multibody_joints) =
+        (ImpulseJointSet::new(), MultibodyJointSet::new());
+    let (mut soft_bodies, mut ccd) = (SoftBodySet::new(), CCDSolver::new());
+    let gravity = Vector::new(0.0, 0.0, -9.81);
+
+    // --- rods, in a few lines ---
+    let mut dem = DemPipeline::new(MaterialSet::paper());
+    let (brass, abs) = (
+        dem.materials().id("brass").unwrap(),
+        dem.materials().id("abs").unwrap(),
+    );
+    dem.register_wall(floor_collider, &colliders, abs)?; // the floor is ABS to the rods
+    for i in 0..4 {
+        let rod = RodBuilder::new(1.98e-3, 117.04e-3, brass)
+            .axis(Vector::X)
+            .translation(Vector::new(
+                0.0,
+                -0.1 + 0.01 * i as f64,
+                0.002 + 0.004 * i as f64,
+            ));
+        dem.insert_rod(rod, &mut bodies, &mut colliders)?;
+    }
+    dem.configure(&mut params, 2e-7);
+
+    // --- the app's loop, with one extra call and the DEM's hooks ---
+    let steps = 250_000; // 50 ms
+    let start = std::time::Instant::now();
+    for _ in 0..steps {
+        dem.apply_forces(&params, &mut bodies, &colliders, &narrow_phase);
+        pipeline.step(
+            gravity,
+            &params,
+            &mut islands,
+            &mut broad_phase,
+            &mut narrow_phase,
+            &mut bodies,
+            &mut colliders,
+            &mut impulse_joints,
+            &mut multibody_joints,
+            &mut soft_bodies,
+            &mut ccd,
+            &dem.hooks(),
+            &(),
+        );
+    }
+    println!(
+        "{} steps of {} s in {:.2} s",
+        steps,
+        params.dt,
+        start.elapsed().as_secs_f64()
+    );
+    for (i, b) in boxes.iter().enumerate() {
+        println!(
+            "box {i}: z = {:.5} m (stock rapier contact, half height 0.03 m)",
+            bodies[*b].translation().z
+        );
+    }
+    for (h, _, _) in dem.rods() {
+        let t = bodies[h.body].translation();
+        println!(
+            "rod {}: z = {:.6} m, speed {:.2e} m/s",
+            h.index,
+            t.z,
+            bodies[h.body].linvel().length()
+        );
+    }
+    let mut counts = std::collections::BTreeMap::new();
+    for c in dem.contacts() {
+        *counts.entry(c.pattern().name()).or_insert(0) += 1;
+    }
+    println!("DEM contacts now: {counts:?}");
+    Ok(())
+}
