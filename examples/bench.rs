@@ -30,8 +30,13 @@ fn layout(n: usize) -> (f64, Vec<(Vector, Vector, Vector)>) {
     let mut rng = Rng(0x9E37_79B9_7F4A_7C15);
     let mut rods = Vec::with_capacity(n);
     for i in 0..n {
-        let (ix, iy, iz) = (i % per_side, (i / per_side) % per_side, i / (per_side * per_side));
-        let c = Vector::new(ix as f64, iy as f64, iz as f64) * cell - Vector::splat(half - 0.5 * cell);
+        let (ix, iy, iz) = (
+            i % per_side,
+            (i / per_side) % per_side,
+            i / (per_side * per_side),
+        );
+        let c =
+            Vector::new(ix as f64, iy as f64, iz as f64) * cell - Vector::splat(half - 0.5 * cell);
         let axis = Vector::new(rng.next() - 0.5, rng.next() - 0.5, rng.next() - 0.5).normalize();
         let v = Vector::new(rng.next() - 0.5, rng.next() - 0.5, rng.next() - 0.5);
         rods.push((c, axis, v));
@@ -42,19 +47,32 @@ fn layout(n: usize) -> (f64, Vec<(Vector, Vector, Vector)>) {
 fn dem_scene(n: usize) -> RodWorld {
     let mut materials = MaterialSet::paper();
     materials
-        .set_default_pair(PairProperties { friction: 0.3, restitution: 0.9 })
+        .set_default_pair(PairProperties {
+            friction: 0.3,
+            restitution: 0.9,
+        })
         .unwrap();
-    let (acrylic, abs) = (materials.id("acrylic").unwrap(), materials.id("abs").unwrap());
+    let (acrylic, abs) = (
+        materials.id("acrylic").unwrap(),
+        materials.id("abs").unwrap(),
+    );
     let mut w = RodWorld::new(materials);
     w.set_gravity(Vector::ZERO);
     let (half, rods) = layout(n);
     for axis in [Vector::X, Vector::Y, Vector::Z] {
         for s in [-1.0, 1.0] {
-            w.insert_wall(WallBuilder::plane(axis * (s * half), axis * -s, abs)).unwrap();
+            w.insert_wall(WallBuilder::plane(axis * (s * half), axis * -s, abs))
+                .unwrap();
         }
     }
     for (c, a, v) in rods {
-        w.insert_rod(RodBuilder::new(R, L, acrylic).translation(c).axis(a).linvel(v)).unwrap();
+        w.insert_rod(
+            RodBuilder::new(R, L, acrylic)
+                .translation(c)
+                .axis(a)
+                .linvel(v),
+        )
+        .unwrap();
     }
     w.use_auto_time_step().unwrap();
     w
@@ -64,19 +82,49 @@ fn stock_scene(n: usize) -> PhysicsWorld {
     let mut w = PhysicsWorld::new();
     w.gravity = Vector::ZERO;
     let (half, rods) = layout(n);
-    let (box_body, _) = w.insert(RigidBodyBuilder::fixed(), ColliderBuilder::cuboid(half, half, 0.01).translation(Vector::new(0.0, 0.0, -half - 0.01)));
+    let (box_body, _) = w.insert(
+        RigidBodyBuilder::fixed(),
+        ColliderBuilder::cuboid(half, half, 0.01).translation(Vector::new(0.0, 0.0, -half - 0.01)),
+    );
     for (pos, he) in [
-        (Vector::new(0.0, 0.0, half + 0.01), Vector::new(half, half, 0.01)),
-        (Vector::new(-half - 0.01, 0.0, 0.0), Vector::new(0.01, half, half)),
-        (Vector::new(half + 0.01, 0.0, 0.0), Vector::new(0.01, half, half)),
-        (Vector::new(0.0, -half - 0.01, 0.0), Vector::new(half, 0.01, half)),
-        (Vector::new(0.0, half + 0.01, 0.0), Vector::new(half, 0.01, half)),
+        (
+            Vector::new(0.0, 0.0, half + 0.01),
+            Vector::new(half, half, 0.01),
+        ),
+        (
+            Vector::new(-half - 0.01, 0.0, 0.0),
+            Vector::new(0.01, half, half),
+        ),
+        (
+            Vector::new(half + 0.01, 0.0, 0.0),
+            Vector::new(0.01, half, half),
+        ),
+        (
+            Vector::new(0.0, -half - 0.01, 0.0),
+            Vector::new(half, 0.01, half),
+        ),
+        (
+            Vector::new(0.0, half + 0.01, 0.0),
+            Vector::new(half, 0.01, half),
+        ),
     ] {
-        w.insert_collider(ColliderBuilder::cuboid(he.x, he.y, he.z).translation(pos), Some(box_body));
+        w.insert_collider(
+            ColliderBuilder::cuboid(he.x, he.y, he.z).translation(pos),
+            Some(box_body),
+        );
     }
     for (c, a, v) in rods {
-        let rb = RodBuilder::new(R, L, MaterialId(0)).translation(c).axis(a).linvel(v);
-        w.insert(rb.body(), ColliderBuilder::capsule_z(0.5 * L, R).density(1190.0).friction(0.3).restitution(0.9));
+        let rb = RodBuilder::new(R, L, MaterialId(0))
+            .translation(c)
+            .axis(a)
+            .linvel(v);
+        w.insert(
+            rb.body(),
+            ColliderBuilder::capsule_z(0.5 * L, R)
+                .density(1190.0)
+                .friction(0.3)
+                .restitution(0.9),
+        );
     }
     w.integration_parameters.length_unit = 2.0 * R;
     w
@@ -87,7 +135,11 @@ fn main() {
         .skip(1)
         .filter_map(|a| a.parse().ok())
         .collect();
-    let sizes = if sizes.is_empty() { vec![10, 100, 1000, 5000] } else { sizes };
+    let sizes = if sizes.is_empty() {
+        vec![10, 100, 1000, 5000]
+    } else {
+        sizes
+    };
     println!("rods  dt(s)     DEM us/step  (contacts  rapier)  rod-steps/s   contacts/step  stock us/step");
     for n in sizes {
         let mut w = dem_scene(n);
@@ -101,7 +153,12 @@ fn main() {
         for _ in 0..steps {
             let t0 = Instant::now();
             let p = &mut w.physics;
-            w.dem.apply_forces(&p.integration_parameters, &mut p.bodies, &p.colliders, &p.narrow_phase);
+            w.dem.apply_forces(
+                &p.integration_parameters,
+                &mut p.bodies,
+                &p.colliders,
+                &p.narrow_phase,
+            );
             let t1 = Instant::now();
             w.physics.step_with_events(&w.dem.hooks(), &());
             t_dem += (t1 - t0).as_secs_f64();

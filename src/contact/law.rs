@@ -238,40 +238,49 @@ fn line_elastic(
     }
 }
 
-fn finish(
+/// The two bodies of a contact and the constants they share.
+struct Pair<'a> {
+    b1: &'a Kinematics,
+    b2: &'a Kinematics,
+    constants: &'a PairConstants,
+    settings: &'a LawSettings,
+}
+
+impl Pair<'_> {
+    /// The forces of the loaded spots, summed into `contact` (whose force fields are zero).
+    fn finish(&self, mut contact: ContactForces, spots: &[Option<Spot>; 3]) -> ContactForces {
+        for (part, spot) in contact.parts.iter_mut().zip(spots) {
+            if let Some(spot) = spot {
+                let (fn_, ft) = spot_force(spot, self.b1, self.b2, self.constants, self.settings);
+                contact.normal_force += fn_;
+                contact.tangential_force += ft;
+                *part = Some(PointForce {
+                    point: spot.point,
+                    force: spot.normal * fn_ + ft,
+                });
+            }
+        }
+        contact
+    }
+}
+
+/// A contact's description before its forces are computed.
+fn described(
     pattern: ContactPattern,
     normal: Vector,
     overlap: f64,
     contact_length: f64,
     elastic_energy: f64,
-    spots: &[Option<Spot>; 3],
-    b1: &Kinematics,
-    b2: &Kinematics,
-    pair: &PairConstants,
-    settings: &LawSettings,
 ) -> ContactForces {
-    let mut parts = [None; 3];
-    let (mut normal_force, mut tangential_force) = (0.0, Vector::ZERO);
-    for (part, spot) in parts.iter_mut().zip(spots) {
-        if let Some(spot) = spot {
-            let (fn_, ft) = spot_force(spot, b1, b2, pair, settings);
-            normal_force += fn_;
-            tangential_force += ft;
-            *part = Some(PointForce {
-                point: spot.point,
-                force: spot.normal * fn_ + ft,
-            });
-        }
-    }
     ContactForces {
         pattern,
         normal,
         overlap,
         contact_length,
-        normal_force,
-        tangential_force,
+        normal_force: 0.0,
+        tangential_force: Vector::ZERO,
         elastic_energy,
-        parts,
+        parts: [None; 3],
     }
 }
 
@@ -297,6 +306,12 @@ pub fn rod_rod_forces(
 ) -> Option<ContactForces> {
     let c = rod_rod_contact(a, b)?;
     let m = effective_mass(ka, kb);
+    let bodies = Pair {
+        b1: ka,
+        b2: kb,
+        constants: pair,
+        settings,
+    };
     let es = pair.e_star;
     let (pattern, k) = match c.parts {
         RodRodParts::CapCap => (
@@ -362,33 +377,19 @@ pub fn rod_rod_forces(
                 linear_overlap: delta,
             };
             let energy = 0.5 * elastic * profile.integral / profile.loaded_length;
-            return Some(finish(
+            let contact = described(
                 ContactPattern::ParallelCylinders,
                 normal,
                 c.overlap,
                 profile.loaded_length,
                 energy,
-                &[Some(spot), None, None],
-                ka,
-                kb,
-                pair,
-                settings,
-            ));
+            );
+            return Some(bodies.finish(contact, &[Some(spot), None, None]));
         }
     }
     let energy = 0.4 * point.elastic * c.overlap;
-    Some(finish(
-        pattern,
-        c.normal,
-        c.overlap,
-        0.0,
-        energy,
-        &[Some(point), None, None],
-        ka,
-        kb,
-        pair,
-        settings,
-    ))
+    let contact = described(pattern, c.normal, c.overlap, 0.0, energy);
+    Some(bodies.finish(contact, &[Some(point), None, None]))
 }
 
 /// Contact of a rod (body 1) with the plane wall through `plane_point` with outward normal
@@ -449,16 +450,12 @@ pub fn rod_wall_forces(
     } else {
         ContactPattern::CapWall
     };
-    Some(finish(
-        pattern,
-        normal,
-        overlap,
-        contact_length,
-        energy,
-        &spots,
-        kr,
-        kw,
-        pair,
+    let bodies = Pair {
+        b1: kr,
+        b2: kw,
+        constants: pair,
         settings,
-    ))
+    };
+    let contact = described(pattern, normal, overlap, contact_length, energy);
+    Some(bodies.finish(contact, &spots))
 }
