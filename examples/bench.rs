@@ -166,6 +166,18 @@ fn main() {
             contacts += w.dem.contacts().len();
         }
         let per_step = start.elapsed().as_secs_f64() / steps as f64;
+        if std::env::var("COUNT_PAIRS").is_ok() {
+            let np = &w.physics.narrow_phase;
+            let walls = np
+                .contact_pairs()
+                .filter(|p| {
+                    let c1 = &w.physics.colliders[p.collider1];
+                    let c2 = &w.physics.colliders[p.collider2];
+                    c1.shape().as_cuboid().is_some() || c2.shape().as_cuboid().is_some()
+                })
+                .count();
+            eprintln!("pairs {} (with walls {walls})", np.contact_pairs().count());
+        }
         let mut s = stock_scene(n);
         for _ in 0..20 {
             s.step();

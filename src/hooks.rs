@@ -1,5 +1,6 @@
 //! [`DemHooks`]: the `PhysicsHooks` that hands the contacts of rods to the DEM.
 
+use crate::material::MaterialSet;
 use crate::registry::Registry;
 use rapier3d_f64::geometry::SolverFlags;
 use rapier3d_f64::pipeline::{ContactModificationContext, PairFilterContext, PhysicsHooks};
@@ -38,5 +39,34 @@ impl<H: PhysicsHooks> PhysicsHooks for DemHooks<'_, H> {
 
     fn modify_solver_contacts(&self, context: &mut ContactModificationContext) {
         self.inner.modify_solver_contacts(context)
+    }
+}
+
+/// Rapier physics hooks for running a rod scene on **stock rapier contacts** (for comparison
+/// with the paper's laws): every pair is solved by rapier's constraint solver, and a pair of
+/// DEM colliders gets the friction and restitution of its two materials from the pair table
+/// (instead of rapier's per-collider combine rules).
+pub struct StockHooks<'a> {
+    pub(crate) registry: &'a Registry,
+    pub(crate) materials: &'a MaterialSet,
+}
+
+impl PhysicsHooks for StockHooks<'_> {
+    fn filter_contact_pair(&self, _context: &PairFilterContext) -> Option<SolverFlags> {
+        Some(SolverFlags::COMPUTE_RIGID_IMPULSES)
+    }
+
+    fn modify_solver_contacts(&self, context: &mut ContactModificationContext) {
+        let (Some(a), Some(b)) = (
+            self.registry.get(context.collider1),
+            self.registry.get(context.collider2),
+        ) else {
+            return;
+        };
+        let props = self.materials.pair(a.material, b.material);
+        if let Some(rigid) = context.rigid_mut() {
+            *rigid.friction = props.friction;
+            *rigid.restitution = props.restitution;
+        }
     }
 }

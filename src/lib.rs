@@ -55,26 +55,28 @@ pub mod output;
 mod pipeline;
 mod registry;
 mod rod;
+pub mod run;
+pub mod scene;
 pub mod timestep;
 mod wall;
 mod world;
 
 pub use error::DemError;
-pub use hooks::DemHooks;
+pub use hooks::{DemHooks, StockHooks};
 pub use material::{Material, MaterialId, MaterialSet, PairProperties};
 pub use pipeline::{ContactRecord, DemPipeline, DemSettings, RodHandle, WallHandle};
 pub use rod::{RodBuilder, RodShape};
 pub use timestep::PatternLaw;
 pub use wall::{WallBuilder, WallShape};
-pub use world::{RodWorld, TimeStepReport};
+pub use world::{ContactModel, RodWorld, TimeStepReport, STOCK_TIME_STEP};
 
 /// Everything a rapier app needs to add rods, with rapier's prelude.
 pub mod prelude {
     pub use crate::contact::{ContactEnd, ContactPattern, LineLaw};
     pub use crate::{
-        ContactRecord, DemError, DemHooks, DemPipeline, DemSettings, Material, MaterialId,
-        MaterialSet, PairProperties, RodBuilder, RodHandle, RodShape, RodWorld, WallBuilder,
-        WallHandle,
+        ContactModel, ContactRecord, DemError, DemHooks, DemPipeline, DemSettings, Material,
+        MaterialId, MaterialSet, PairProperties, RodBuilder, RodHandle, RodShape, RodWorld,
+        WallBuilder, WallHandle,
     };
     pub use rapier3d_f64::prelude::*;
 }

@@ -8,7 +8,7 @@ use crate::contact::{
     ContactEnd, ContactForces, ContactPattern, Kinematics, LawSettings, LineLaw, PairConstants,
 };
 use crate::error::DemError;
-use crate::hooks::DemHooks;
+use crate::hooks::{DemHooks, StockHooks};
 use crate::material::{MaterialId, MaterialSet};
 use crate::registry::{Entity, EntityKind, Registry};
 use crate::rod::{RodBuilder, RodShape};
@@ -124,6 +124,8 @@ pub struct DemPipeline {
     had_force: Vec<bool>,
     /// Each rod's velocities at the last call, for the centred velocities of the dashpots.
     previous_velocity: Vec<(Vector, Vector)>,
+    /// Each rod's world axis in this step.
+    axes: Vec<RodAxis>,
     contacts: Vec<ContactRecord>,
     smallest_radius: f64,
 }
@@ -146,6 +148,7 @@ impl DemPipeline {
             accumulated: Vec::new(),
             had_force: Vec::new(),
             previous_velocity: Vec::new(),
+            axes: Vec::new(),
             contacts: Vec::new(),
             smallest_radius: f64::INFINITY,
         }
@@ -212,6 +215,12 @@ impl DemPipeline {
         self.accumulated.push((Vector::ZERO, Vector::ZERO));
         self.had_force.push(false);
         self.previous_velocity.push((rod.linvel, rod.angvel));
+        self.axes.push(RodAxis {
+            center: rod.pose.translation,
+            axis: rod.pose.rotation * Vector::Z,
+            half_length: 0.5 * rod.shape.length,
+            radius: rod.shape.radius,
+        });
         self.smallest_radius = self.smallest_radius.min(rod.shape.radius);
         Ok(handle)
     }
@@ -303,6 +312,14 @@ impl DemPipeline {
         }
     }
 
+    /// Hooks that run the same rods on rapier's own contacts instead (see [`StockHooks`]).
+    pub fn stock_hooks(&self) -> StockHooks<'_> {
+        StockHooks {
+            registry: &self.registry,
+            materials: &self.materials,
+        }
+    }
+
     /// The broad-phase margin in force (m).
     pub fn margin(&self) -> f64 {
         self.settings
@@ -360,6 +377,12 @@ impl DemPipeline {
             dt: params.dt,
         };
         let n_mat = self.materials.len();
+        // Every rod's world axis, once per step rather than once per candidate pair.
+        for (axis, rod) in self.axes.iter_mut().zip(&self.rods) {
+            if let Some(c) = colliders.get(rod.handle.collider) {
+                *axis = rod_axis(c, rod.shape);
+            }
+        }
         for pair in narrow_phase.contact_pairs() {
             let (Some(e1), Some(e2)) = (
                 self.registry.get(pair.collider1),
@@ -372,10 +395,32 @@ impl DemPipeline {
                 (_, EntityKind::Rod { .. }) => (e2, e1),
                 _ => continue,
             };
-            let (Some(c_rod), Some(c_other)) =
-                (colliders.get(rod.collider), colliders.get(other.collider))
-            else {
-                continue;
+            let EntityKind::Rod { index, .. } = rod.kind else {
+                unreachable!()
+            };
+            let axis = self.axes[index as usize];
+            // Cheap rejections first: most candidate pairs are within the margin but apart.
+            let (axis2, plane) = match other.kind {
+                EntityKind::Rod { index: j, .. } => {
+                    let axis2 = self.axes[j as usize];
+                    let reach = axis.half_length + axis.radius + axis2.half_length + axis2.radius;
+                    if (axis.center - axis2.center).length_squared() >= reach * reach {
+                        continue;
+                    }
+                    (Some(axis2), None)
+                }
+                EntityKind::Wall { shape: wall } => {
+                    let Some(c_other) = colliders.get(other.collider) else {
+                        continue;
+                    };
+                    let a = axis.point(-axis.half_length);
+                    let b = axis.point(axis.half_length);
+                    let (p, n) = wall.plane_for(c_other.position(), a, b);
+                    if (a - p).dot(n).min((b - p).dot(n)) >= axis.radius {
+                        continue;
+                    }
+                    (None, Some((p, n)))
+                }
             };
             let (Some(b_rod), Some(b_other)) = (bodies.get(rod.body), bodies.get(other.body))
             else {
@@ -385,27 +430,17 @@ impl DemPipeline {
                 continue;
             }
             let constants = &self.constants[rod.material.0 * n_mat + other.material.0];
-            let EntityKind::Rod { shape, index } = rod.kind else {
-                unreachable!()
-            };
-            let axis = rod_axis(c_rod, shape);
             let k_rod = kinematics(b_rod, self.previous_velocity[index as usize]);
-            let forces = match other.kind {
-                EntityKind::Rod {
-                    shape: shape2,
-                    index: j,
-                } => {
-                    let axis2 = rod_axis(c_other, shape2);
+            let forces = match (other.kind, axis2, plane) {
+                (EntityKind::Rod { index: j, .. }, Some(axis2), _) => {
                     let k2 = kinematics(b_other, self.previous_velocity[j as usize]);
                     rod_rod_forces(&axis, &k_rod, &axis2, &k2, constants, &settings)
                 }
-                EntityKind::Wall { shape: wall } => {
-                    let a = axis.point(-axis.half_length);
-                    let b = axis.point(axis.half_length);
-                    let (p, n) = wall.plane_for(c_other.position(), a, b);
+                (_, _, Some((p, n))) => {
                     let k2 = kinematics(b_other, (b_other.linvel(), b_other.angvel()));
                     rod_wall_forces(&axis, &k_rod, p, n, &k2, constants, &settings)
                 }
+                _ => None,
             };
             let Some(forces) = forces else { continue };
             let com1 = k_rod.com;

@@ -183,7 +183,7 @@ impl RodBuilder {
         );
         ColliderBuilder::capsule_z(0.5 * self.shape.length, self.shape.radius)
             .mass_properties(mprops)
-            .active_hooks(ActiveHooks::FILTER_CONTACT_PAIRS)
+            .active_hooks(ActiveHooks::FILTER_CONTACT_PAIRS | ActiveHooks::MODIFY_SOLVER_CONTACTS)
     }
 }
 

@@ -27,6 +27,21 @@ pub struct TimeStepReport {
     pub max_time_step: f64,
 }
 
+/// Which contacts act between rods and walls.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ContactModel {
+    /// The paper's compliant laws, through the DEM.
+    Paper,
+    /// Rapier's own constraint contacts, with the pair table's friction and restitution, at
+    /// rapier's usual step ([`STOCK_TIME_STEP`]) and substeps.
+    Rapier,
+}
+
+/// The step of the stock-rapier comparison (s): rapier's default 1/60 s with its default four
+/// substeps, at a length unit of one rod diameter.
+pub const STOCK_TIME_STEP: f64 = 1.0 / 60.0;
+
 /// A rapier world with rods, walls and the DEM.
 pub struct RodWorld {
     /// Rapier's state: bodies, colliders, broad and narrow phase, integration parameters.
@@ -38,6 +53,7 @@ pub struct RodWorld {
     time: f64,
     steps: u64,
     primed: bool,
+    model: ContactModel,
 }
 
 impl RodWorld {
@@ -58,6 +74,7 @@ impl RodWorld {
             time: 0.0,
             steps: 0,
             primed: false,
+            model: ContactModel::Paper,
         }
     }
 
@@ -97,6 +114,11 @@ impl RodWorld {
             .insert_wall(wall, &mut p.bodies, &mut p.colliders)?;
         self.walls.push((h, material));
         Ok(h)
+    }
+
+    /// The walls, in insertion order, with their materials.
+    pub fn walls(&self) -> &[(WallHandle, MaterialId)] {
+        &self.walls
     }
 
     /// The laws between every pair of body kinds present, and the step they call for.
@@ -212,6 +234,32 @@ impl RodWorld {
         self.primed = false;
     }
 
+    /// Switches the world to rapier's own contacts ([`ContactModel::Rapier`]): rapier's default
+    /// integration parameters at [`STOCK_TIME_STEP`], with the length unit set to the
+    /// smallest rod diameter so that rapier's tolerances suit the rods.
+    pub fn use_stock_contacts(&mut self) {
+        let unit = self
+            .dem
+            .rods()
+            .map(|(_, s, _)| 2.0 * s.radius)
+            .fold(f64::INFINITY, f64::min);
+        let mut params = rapier3d_f64::dynamics::IntegrationParameters {
+            dt: STOCK_TIME_STEP,
+            ..Default::default()
+        };
+        if unit.is_finite() {
+            params.length_unit = unit;
+        }
+        self.physics.integration_parameters = params;
+        self.model = ContactModel::Rapier;
+        self.primed = true;
+    }
+
+    /// The contact model in use.
+    pub fn contact_model(&self) -> ContactModel {
+        self.model
+    }
+
     /// The current step (s).
     pub fn time_step(&self) -> f64 {
         self.physics.integration_parameters.dt
@@ -219,6 +267,12 @@ impl RodWorld {
 
     /// One DEM step: contact forces, then rapier's step with the DEM hooks.
     pub fn step(&mut self) {
+        if self.model == ContactModel::Rapier {
+            self.physics.step_with_events(&self.dem.stock_hooks(), &());
+            self.time += self.physics.integration_parameters.dt;
+            self.steps += 1;
+            return;
+        }
         if !self.primed {
             if self.physics.integration_parameters.num_solver_iterations != 1 {
                 // Never configured: the automatic step, or rapier's own if there is none.

@@ -209,8 +209,8 @@ fn hertz_spot(point: Vector, normal: Vector, k: f64, delta: f64, m: f64, alpha: 
     Spot {
         point,
         normal,
-        elastic: k * delta.powf(1.5),
-        damping: alpha * (m * k).sqrt() * delta.powf(0.25),
+        elastic: k * delta * delta.sqrt(),
+        damping: alpha * (m * k).sqrt() * delta.sqrt().sqrt(),
         linear_overlap: 0.0,
     }
 }
