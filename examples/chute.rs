@@ -18,6 +18,35 @@ fn main() {
     }
 }
 
+fn run_both_laws(
+    path: &Path,
+    out: &Path,
+    group: indicatif::MultiProgress,
+) -> Result<Vec<LabelledRun>, Box<dyn std::error::Error>> {
+    let scene = Scene::load(path)?;
+    let stem = path.file_stem().and_then(|s| s.to_str()).unwrap_or("scene");
+    let stem = stem.strip_prefix("chute_").unwrap_or(stem);
+    let mut runs = Vec::new();
+    for (model, law) in [
+        (ContactModel::Paper, "paper"),
+        (ContactModel::Rapier, "rapier"),
+    ] {
+        let options = RunOptions {
+            model,
+            out_dir: Some(out.join(format!("{stem}_{law}"))),
+            progress: true,
+            progress_group: Some(group.clone()),
+            duration: None,
+            label: Some(format!("{stem} ({law})")),
+        };
+        runs.push(LabelledRun {
+            label: format!("{stem}/{law}"),
+            run: run_scene(&scene, &options)?,
+        });
+    }
+    Ok(runs)
+}
+
 fn run() -> Result<(), Box<dyn std::error::Error>> {
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
     let args: Vec<PathBuf> = std::env::args().skip(1).map(PathBuf::from).collect();
@@ -31,39 +60,36 @@ fn run() -> Result<(), Box<dyn std::error::Error>> {
     };
     let out = root.join("out/chute");
     let started = std::time::Instant::now();
+    let group = indicatif::MultiProgress::new();
+    // One thread per scene (the machine has two cores); each runs both laws.
+    let per_scene: Vec<Result<Vec<LabelledRun>, String>> = std::thread::scope(|s| {
+        let handles: Vec<_> = scenes
+            .iter()
+            .map(|path| {
+                let (out, group) = (&out, group.clone());
+                s.spawn(move || run_both_laws(path, out, group).map_err(|e| e.to_string()))
+            })
+            .collect();
+        handles
+            .into_iter()
+            .map(|h| {
+                h.join()
+                    .unwrap_or_else(|_| Err("a run panicked".to_string()))
+            })
+            .collect()
+    });
     let mut runs = Vec::new();
-    for path in &scenes {
-        let scene = Scene::load(path)?;
-        let stem = path.file_stem().and_then(|s| s.to_str()).unwrap_or("scene");
-        let stem = stem.strip_prefix("chute_").unwrap_or(stem);
-        for (model, law) in [
-            (ContactModel::Paper, "paper"),
-            (ContactModel::Rapier, "rapier"),
-        ] {
-            let dir = out.join(format!("{stem}_{law}"));
-            let options = RunOptions {
-                model,
-                out_dir: Some(dir.clone()),
-                progress: true,
-                duration: None,
-            };
-            let result = run_scene(&scene, &options)?;
-            let s = &result.summary;
-            println!(
-                "{stem:>10} {law:>6}: {} steps of {:.2e} s, {:.2} s wall, {:.2} s per simulated s -> {}",
-                s.steps,
-                s.time_step,
-                s.wall_time_s,
-                s.wall_time_per_simulated_second,
-                dir.display()
-            );
-            for w in &s.warnings {
-                println!("  warning: {w}");
-            }
-            runs.push(LabelledRun {
-                label: format!("{stem}/{law}"),
-                run: result,
-            });
+    for r in per_scene {
+        runs.extend(r?);
+    }
+    for r in &runs {
+        let s = &r.run.summary;
+        println!(
+            "{:>17}: {:>8} steps of {:.2e} s, {:7.3} s wall, {:7.3} s per simulated s",
+            r.label, s.steps, s.time_step, s.wall_time_s, s.wall_time_per_simulated_second
+        );
+        for w in &s.warnings {
+            println!("  warning: {w}");
         }
     }
     let written = write_comparison(&out, &runs)?;

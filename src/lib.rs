@@ -68,7 +68,7 @@ pub use pipeline::{ContactRecord, DemPipeline, DemSettings, RodHandle, WallHandl
 pub use rod::{RodBuilder, RodShape};
 pub use timestep::PatternLaw;
 pub use wall::{WallBuilder, WallShape};
-pub use world::{ContactModel, RodWorld, TimeStepReport, STOCK_TIME_STEP};
+pub use world::{ContactModel, PairLaws, RodWorld, TimeStepReport, STOCK_TIME_STEP};
 
 /// Everything a rapier app needs to add rods, with rapier's prelude.
 pub mod prelude {

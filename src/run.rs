@@ -27,8 +27,12 @@ pub struct RunOptions {
     pub out_dir: Option<PathBuf>,
     /// Show a progress bar on stderr.
     pub progress: bool,
+    /// Draw the progress bar in this group (runs in parallel threads share one terminal).
+    pub progress_group: Option<indicatif::MultiProgress>,
     /// Override the scene's duration (s).
     pub duration: Option<f64>,
+    /// Short name for titles (default: the scene's name).
+    pub label: Option<String>,
 }
 
 /// An error of a run.
@@ -165,8 +169,11 @@ pub fn run_scene(scene: &Scene, options: &RunOptions) -> Result<RunResult, RunEr
             world.step();
             record_contacts(&world, &mut counts, &mut largest_overlap);
         }
-        if step % sample_every == 0 || step == total_steps {
-            let t = world.time();
+        let t = world.time();
+        let last_sample = times.last().copied();
+        if (step % sample_every == 0 || step == total_steps)
+            && last_sample.is_none_or(|last| t - last > 0.5 * dt)
+        {
             times.push(t);
             for (i, rod) in rods.iter().enumerate() {
                 let rb = world.rod_body(*rod);
@@ -203,10 +210,16 @@ pub fn run_scene(scene: &Scene, options: &RunOptions) -> Result<RunResult, RunEr
             sample_contacts(&world, &names, &mut contacts);
         }
         if step % vtk_every == 0 || step == total_steps {
-            frames.push((world.time(), poses(&world, &rods, &fixed)));
+            let t = world.time();
+            if frames.last().is_none_or(|(last, _)| t - last > 0.5 * dt) {
+                frames.push((t, poses(&world, &rods, &fixed)));
+            }
         }
         if step % snapshot_every == 0 || step == total_steps {
-            snapshots.push((world.time(), outlines(&world, &rods, &fixed)));
+            let t = world.time();
+            if snapshots.last().is_none_or(|(last, _)| t - last > 0.5 * dt) {
+                snapshots.push((t, outlines(&world, &rods, &fixed)));
+            }
         }
         if let Some(bar) = &bar {
             if step % 2000 == 0 {
@@ -260,7 +273,8 @@ pub fn run_scene(scene: &Scene, options: &RunOptions) -> Result<RunResult, RunEr
         write_vtk_series(&dir.join("vtk"), &frames)?;
         let json = serde_json::to_string_pretty(&result.summary).expect("summary serialises");
         output::write_atomic(&dir.join("summary.json"), |w| w.write_all(json.as_bytes()))?;
-        plot_x_history(&dir.join("x_history.png"), &result, &scene_name(scene))?;
+        let label = options.label.clone().unwrap_or_else(|| scene_name(scene));
+        plot_x_history(&dir.join("x_history.png"), &result, &label)?;
         let (xr, yr) = match chute {
             Some(c) => ((0.0, c.length), (-0.5 * c.width, 0.5 * c.width)),
             None => extent(&snapshots),
@@ -443,7 +457,10 @@ pub fn plot_x_history(path: &Path, run: &RunResult, title: &str) -> Result<(), O
     let series = x_series(run, "");
     plot_lines(
         path,
-        &format!("{title}: x of each rod ({:?} contacts)", run.summary.model),
+        &format!(
+            "{title}: x of each rod, {} contacts",
+            model_name(run.summary.model)
+        ),
         "time t (s)",
         "x down the chute (mm)",
         &series,
@@ -516,7 +533,10 @@ pub fn write_comparison(dir: &Path, runs: &[LabelledRun]) -> Result<Vec<PathBuf>
         let path = dir.join(format!("laws_{}.png", short_label(&of_scene[0].label, si)));
         plot_lines(
             &path,
-            &format!("{scene}: paper's laws (solid) against stock rapier (dashed)"),
+            &format!(
+                "{}: paper's laws (solid), stock rapier (dashed)",
+                of_scene[0].label.split('/').next().unwrap_or(scene)
+            ),
             "time t (s)",
             "x down the chute (mm)",
             &series,

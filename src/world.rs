@@ -16,15 +16,31 @@ use rapier3d_f64::pipeline::PhysicsWorld;
 /// The laws of the scene and the step they call for.
 #[derive(Clone, Debug, PartialEq)]
 pub struct TimeStepReport {
-    /// Every pattern between every pair of body kinds that can touch:
-    /// (rod material, other material (rod's or wall's), whether the other is a wall, law).
-    pub laws: Vec<(MaterialId, MaterialId, bool, PatternLaw)>,
+    /// Every pair of body kinds that can touch, with the laws of its patterns.
+    pub pairs: Vec<PairLaws>,
     /// Shortest contact duration (s).
     pub shortest_contact: f64,
     /// The step chosen: [`DEFAULT_STEP_FRACTION`] of the shortest duration (s).
     pub time_step: f64,
     /// The longest step accepted: [`MAX_STEP_FRACTION`] of it (s).
     pub max_time_step: f64,
+}
+
+/// The laws between a kind of rod and a wall or another kind of rod.
+#[derive(Clone, Debug, PartialEq)]
+pub struct PairLaws {
+    /// The rod's material.
+    pub rod_material: MaterialId,
+    /// The rod's shape.
+    pub rod_shape: RodShape,
+    /// The other body's material.
+    pub other_material: MaterialId,
+    /// The other rod's shape, `None` for a wall.
+    pub other_shape: Option<RodShape>,
+    /// Whether the other rod is fixed.
+    pub other_fixed: bool,
+    /// One law per pattern that can occur.
+    pub patterns: Vec<PatternLaw>,
 }
 
 /// Which contacts act between rods and walls.
@@ -142,16 +158,21 @@ impl RodWorld {
         wall_materials.sort();
         wall_materials.dedup();
         let line_law = self.dem.settings().line_law;
-        let mut laws = Vec::new();
+        let mut pairs = Vec::new();
         for (i, &(s1, m1, mass1, fixed1)) in kinds.iter().enumerate() {
             if fixed1 {
                 continue;
             }
             for &w in &wall_materials {
                 let c = self.dem.pair_constants(m1, w);
-                for law in pattern_laws((s1, mass1), None, c, line_law, self.impact_speed) {
-                    laws.push((m1, w, true, law));
-                }
+                pairs.push(PairLaws {
+                    rod_material: m1,
+                    rod_shape: s1,
+                    other_material: w,
+                    other_shape: None,
+                    other_fixed: true,
+                    patterns: pattern_laws((s1, mass1), None, c, line_law, self.impact_speed),
+                });
             }
             for (j, &(s2, m2, mass2, fixed2)) in kinds.iter().enumerate() {
                 // each unordered pair of free kinds once; a kind with itself only if two exist
@@ -160,23 +181,28 @@ impl RodWorld {
                 }
                 let c = self.dem.pair_constants(m1, m2);
                 let other_mass = if fixed2 { f64::INFINITY } else { mass2 };
-                for law in pattern_laws(
-                    (s1, mass1),
-                    Some((s2, other_mass)),
-                    c,
-                    line_law,
-                    self.impact_speed,
-                ) {
-                    laws.push((m1, m2, false, law));
-                }
+                pairs.push(PairLaws {
+                    rod_material: m1,
+                    rod_shape: s1,
+                    other_material: m2,
+                    other_shape: Some(s2),
+                    other_fixed: fixed2,
+                    patterns: pattern_laws(
+                        (s1, mass1),
+                        Some((s2, other_mass)),
+                        c,
+                        line_law,
+                        self.impact_speed,
+                    ),
+                });
             }
         }
-        let shortest = laws
+        let shortest = pairs
             .iter()
-            .map(|l| l.3.contact_time)
+            .flat_map(|p| p.patterns.iter().map(|l| l.contact_time))
             .fold(f64::INFINITY, f64::min);
         TimeStepReport {
-            laws,
+            pairs,
             shortest_contact: shortest,
             time_step: shortest * DEFAULT_STEP_FRACTION,
             max_time_step: shortest * MAX_STEP_FRACTION,

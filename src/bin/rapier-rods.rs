@@ -1,1 +1,314 @@
-fn main() {}
+//! The rapier-rods command line: run a scene, compare scenes and contact laws, print the laws.
+
+use clap::{Parser, Subcommand, ValueEnum};
+use rapier_rods::run::{run_scene, write_comparison, LabelledRun, RunOptions};
+use rapier_rods::scene::Scene;
+use rapier_rods::{ContactModel, RodWorld, TimeStepReport};
+use serde_json::{json, Map, Value};
+use std::path::{Path, PathBuf};
+
+#[derive(Parser)]
+#[command(
+    name = "rapier-rods",
+    version,
+    about = "DEM of rod-like particles on rapier (Saeki & Arai's contact laws)"
+)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+enum Law {
+    /// The paper's compliant contact laws.
+    Paper,
+    /// Rapier's own constraint contacts.
+    Rapier,
+}
+
+impl From<Law> for ContactModel {
+    fn from(l: Law) -> Self {
+        match l {
+            Law::Paper => ContactModel::Paper,
+            Law::Rapier => ContactModel::Rapier,
+        }
+    }
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Runs a scene and writes trajectory, contacts, summary, pictures and VTK files.
+    Run {
+        /// The scene file (JSON).
+        scene: PathBuf,
+        /// Which contacts act.
+        #[arg(long, value_enum, default_value = "paper")]
+        law: Law,
+        /// Output folder (default: out/<scene file name>_<law>).
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Simulated time (s), instead of the scene's duration.
+        #[arg(long)]
+        duration: Option<f64>,
+        /// No progress bar.
+        #[arg(long)]
+        quiet: bool,
+    },
+    /// Runs scenes under both laws, side by side: pictures and a table.
+    Compare {
+        /// The scene files (JSON).
+        #[arg(required = true)]
+        scenes: Vec<PathBuf>,
+        /// Output folder.
+        #[arg(long, default_value = "out/compare")]
+        out: PathBuf,
+        /// Simulated time (s), instead of each scene's duration.
+        #[arg(long)]
+        duration: Option<f64>,
+    },
+    /// Prints each applicable pattern's law, stiffness, damping and contact duration for every
+    /// pair of materials that can touch in the scene, and the time step chosen.
+    Laws {
+        /// The scene file (JSON).
+        scene: PathBuf,
+        /// One JSON object instead of a table.
+        #[arg(long)]
+        json: bool,
+    },
+}
+
+fn main() {
+    let cli = Cli::parse();
+    if let Err(e) = execute(cli.command) {
+        eprintln!("error: {e}");
+        std::process::exit(1);
+    }
+}
+
+fn stem(path: &Path) -> String {
+    path.file_stem()
+        .and_then(|s| s.to_str())
+        .unwrap_or("scene")
+        .to_string()
+}
+
+fn check_duration(duration: Option<f64>) -> Result<(), String> {
+    match duration {
+        Some(d) if !(d > 0.0 && d.is_finite()) => Err(format!(
+            "--duration = {d}: must be a positive number of seconds"
+        )),
+        _ => Ok(()),
+    }
+}
+
+fn execute(command: Command) -> Result<(), Box<dyn std::error::Error>> {
+    match command {
+        Command::Run {
+            scene,
+            law,
+            out,
+            duration,
+            quiet,
+        } => {
+            check_duration(duration)?;
+            let s = Scene::load(&scene)?;
+            let law_name = match law {
+                Law::Paper => "paper",
+                Law::Rapier => "rapier",
+            };
+            let dir =
+                out.unwrap_or_else(|| PathBuf::from(format!("out/{}_{law_name}", stem(&scene))));
+            let result = run_scene(
+                &s,
+                &RunOptions {
+                    model: law.into(),
+                    out_dir: Some(dir.clone()),
+                    progress: !quiet,
+                    progress_group: None,
+                    duration,
+                    label: Some(format!("{} ({law_name})", stem(&scene))),
+                },
+            )?;
+            let m = &result.summary;
+            for w in &m.warnings {
+                eprintln!("warning: {w}");
+            }
+            println!(
+                "{} steps of {:.3e} s in {:.2} s ({:.2} s per simulated s); energy {:.4e} -> {:.4e} J; files in {}",
+                m.steps,
+                m.time_step,
+                m.wall_time_s,
+                m.wall_time_per_simulated_second,
+                m.energy_start,
+                m.energy_end,
+                dir.display()
+            );
+        }
+        Command::Compare {
+            scenes,
+            out,
+            duration,
+        } => {
+            check_duration(duration)?;
+            let mut runs = Vec::new();
+            for path in &scenes {
+                let s = Scene::load(path)?;
+                for (law, name) in [
+                    (ContactModel::Paper, "paper"),
+                    (ContactModel::Rapier, "rapier"),
+                ] {
+                    let dir = out.join(format!("{}_{name}", stem(path)));
+                    let run = run_scene(
+                        &s,
+                        &RunOptions {
+                            model: law,
+                            out_dir: Some(dir),
+                            progress: true,
+                            progress_group: None,
+                            duration,
+                            label: Some(format!("{} ({name})", stem(path))),
+                        },
+                    )?;
+                    runs.push(LabelledRun {
+                        label: format!("{}/{name}", stem(path)),
+                        run,
+                    });
+                }
+            }
+            for p in write_comparison(&out, &runs)? {
+                println!("{}", p.display());
+            }
+        }
+        Command::Laws { scene, json } => {
+            let s = Scene::load(&scene)?;
+            let built = s.build()?;
+            let report = built.world.time_step_report();
+            if json {
+                println!(
+                    "{}",
+                    serde_json::to_string_pretty(&laws_json(
+                        &built.world,
+                        &report,
+                        built.time_step
+                    ))?
+                );
+            } else {
+                print_laws(&built.world, &report, built.time_step);
+            }
+        }
+    }
+    Ok(())
+}
+
+fn pattern_json(law: &rapier_rods::PatternLaw) -> Value {
+    let mut o = Map::new();
+    let hertz = law.pattern.is_hertz();
+    o.insert("law".into(), json!(if hertz { "hertz" } else { "linear" }));
+    o.insert("k".into(), json!(law.k));
+    o.insert("effective_mass".into(), json!(law.mass));
+    if hertz {
+        o.insert("alpha".into(), json!(law.damping));
+    } else {
+        o.insert("c".into(), json!(law.damping));
+    }
+    o.insert("contact_time".into(), json!(law.contact_time));
+    if let Some(d) = law.inclined {
+        let k_at: Map<String, Value> = d
+            .k_at_deg
+            .iter()
+            .map(|(deg, k)| (format!("{deg:.0}"), json!(k)))
+            .collect();
+        o.insert("k_at_deg".into(), Value::Object(k_at));
+        o.insert("switch_angle_deg".into(), json!(d.switch_angle_deg));
+        o.insert("switch_overlap".into(), json!(d.switch_overlap));
+    }
+    Value::Object(o)
+}
+
+fn laws_json(world: &RodWorld, report: &TimeStepReport, time_step: f64) -> Value {
+    let materials = world.dem.materials();
+    let pairs: Vec<Value> = report
+        .pairs
+        .iter()
+        .map(|p| {
+            let (a, b) = (materials.get(p.rod_material), materials.get(p.other_material));
+            let restitution = materials.pair(p.rod_material, p.other_material).restitution;
+            let patterns: Map<String, Value> = p
+                .patterns
+                .iter()
+                .map(|l| {
+                    let mut v = pattern_json(l);
+                    v["restitution"] = json!(restitution);
+                    (l.pattern.name().to_string(), v)
+                })
+                .collect();
+            json!({
+                "materials": [materials.name(p.rod_material), materials.name(p.other_material)],
+                "other": if p.other_shape.is_none() { "wall" } else if p.other_fixed { "fixed rod" } else { "rod" },
+                "radius": p.rod_shape.radius,
+                "length": p.rod_shape.length,
+                "young_modulus": [a.young_modulus, b.young_modulus],
+                "poisson_ratio": [a.poisson_ratio, b.poisson_ratio],
+                "patterns": patterns,
+            })
+        })
+        .collect();
+    json!({
+        "time_step": time_step,
+        "shortest_contact_time": report.shortest_contact,
+        "max_time_step": report.max_time_step,
+        "pairs": pairs,
+    })
+}
+
+fn print_laws(world: &RodWorld, report: &TimeStepReport, time_step: f64) {
+    let materials = world.dem.materials();
+    for p in &report.pairs {
+        let other = match (p.other_shape, p.other_fixed) {
+            (None, _) => "wall",
+            (Some(_), true) => "fixed rod",
+            (Some(_), false) => "rod",
+        };
+        println!(
+            "{} rod (r = {} m, L = {} m) on {} {}:",
+            materials.name(p.rod_material),
+            p.rod_shape.radius,
+            p.rod_shape.length,
+            materials.name(p.other_material),
+            other
+        );
+        for l in &p.patterns {
+            let (unit, damping) = if l.pattern.is_hertz() {
+                ("N/m^1.5", format!("alpha = {:.4}", l.damping))
+            } else {
+                ("N/m", format!("c = {:.4e} N s/m", l.damping))
+            };
+            println!(
+                "  {:<20} {:<6} k = {:.4e} {unit:<8} {damping:<24} m* = {:.4e} kg  contact {:.3e} s",
+                l.pattern.name(),
+                if l.pattern.is_hertz() { "hertz" } else { "linear" },
+                l.k,
+                l.mass,
+                l.contact_time
+            );
+            if let Some(d) = l.inclined {
+                let ks: Vec<String> = d
+                    .k_at_deg
+                    .iter()
+                    .map(|(deg, k)| format!("{deg:.0}°: {k:.3e}"))
+                    .collect();
+                println!(
+                    "  {:<20} k at {}; parallel below {:.2e}° at overlap {:.2e} m",
+                    "",
+                    ks.join(", "),
+                    d.switch_angle_deg,
+                    d.switch_overlap
+                );
+            }
+        }
+    }
+    println!(
+        "shortest contact {:.3e} s; time step {:.3e} s (limit {:.3e} s)",
+        report.shortest_contact, time_step, report.max_time_step
+    );
+}
