@@ -48,7 +48,7 @@ enum Command {
         #[arg(long)]
         out: Option<PathBuf>,
         /// Simulated time (s), instead of the scene's duration.
-        #[arg(long)]
+        #[arg(long, allow_negative_numbers = true)]
         duration: Option<f64>,
         /// No progress bar.
         #[arg(long)]
@@ -63,7 +63,7 @@ enum Command {
         #[arg(long, default_value = "out/compare")]
         out: PathBuf,
         /// Simulated time (s), instead of each scene's duration.
-        #[arg(long)]
+        #[arg(long, allow_negative_numbers = true)]
         duration: Option<f64>,
     },
     /// Prints each applicable pattern's law, stiffness, damping and contact duration for every
