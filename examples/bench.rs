@@ -24,7 +24,8 @@ impl Rng {
 
 /// Rod centres on a cubic grid of cells one rod long, axes random, speeds up to 0.5 m/s.
 fn layout(n: usize) -> (f64, Vec<(Vector, Vector, Vector)>) {
-    let cell = L + 2.0 * R + 1e-4;
+    // a rod of tip-to-tip length L + 2r fits its cell in any orientation
+    let cell = L + 2.0 * R + 1e-5;
     let per_side = (n as f64).cbrt().ceil() as usize;
     let half = 0.5 * cell * per_side as f64;
     let mut rng = Rng(0x9E37_79B9_7F4A_7C15);
@@ -38,7 +39,7 @@ fn layout(n: usize) -> (f64, Vec<(Vector, Vector, Vector)>) {
         let c =
             Vector::new(ix as f64, iy as f64, iz as f64) * cell - Vector::splat(half - 0.5 * cell);
         let axis = Vector::new(rng.next() - 0.5, rng.next() - 0.5, rng.next() - 0.5).normalize();
-        let v = Vector::new(rng.next() - 0.5, rng.next() - 0.5, rng.next() - 0.5);
+        let v = Vector::new(rng.next() - 0.5, rng.next() - 0.5, rng.next() - 0.5) * 2.0;
         rods.push((c, axis, v));
     }
     (half, rods)
@@ -71,6 +72,46 @@ fn dem_scene(n: usize) -> RodWorld {
                 .translation(c)
                 .axis(a)
                 .linvel(v),
+        )
+        .unwrap();
+    }
+    w.use_auto_time_step().unwrap();
+    w
+}
+
+/// A bed: rods lying side by side on an ABS floor under gravity, in rows of 50 along y and
+/// columns end to end along x, each touching its neighbours (parallel contacts) and the floor
+/// (line contacts): persistent contacts, about two per rod.
+fn bed_scene(n: usize) -> RodWorld {
+    let mut materials = MaterialSet::paper();
+    materials
+        .set_default_pair(PairProperties {
+            friction: 0.3,
+            restitution: 0.6,
+        })
+        .unwrap();
+    let (acrylic, abs) = (
+        materials.id("acrylic").unwrap(),
+        materials.id("abs").unwrap(),
+    );
+    let mut w = RodWorld::new(materials);
+    w.insert_wall(WallBuilder::cuboid(
+        Vector::new(10.0, 10.0, 0.01),
+        Pose::from_translation(Vector::new(0.0, 0.0, -0.01)),
+        abs,
+    ))
+    .unwrap();
+    for i in 0..n {
+        let (row, col) = (i % 50, i / 50);
+        let c = Vector::new(
+            col as f64 * (L + 2.0 * R + 1e-3),
+            row as f64 * (2.0 * R - 1e-9),
+            R - 1e-9,
+        );
+        w.insert_rod(
+            RodBuilder::new(R, L, acrylic)
+                .translation(c)
+                .axis(Vector::X),
         )
         .unwrap();
     }
@@ -140,9 +181,13 @@ fn main() {
     } else {
         sizes
     };
-    println!("rods  dt(s)     DEM us/step  (contacts  rapier)  rod-steps/s   contacts/step  stock us/step");
-    for n in sizes {
-        let mut w = dem_scene(n);
+    println!("scene rods  dt(s)     DEM us/step  (contacts  rapier)  rod-steps/s   contacts/step  stock us/step");
+    for (scene, n) in sizes.iter().flat_map(|&n| [("gas", n), ("bed", n)]) {
+        let mut w = if scene == "gas" {
+            dem_scene(n)
+        } else {
+            bed_scene(n)
+        };
         let warm = 200;
         for _ in 0..warm {
             w.step();
@@ -178,18 +223,22 @@ fn main() {
                 .count();
             eprintln!("pairs {} (with walls {walls})", np.contact_pairs().count());
         }
-        let mut s = stock_scene(n);
-        for _ in 0..20 {
-            s.step();
-        }
-        let stock_steps = (200_000 / n).clamp(20, 2000);
-        let start = Instant::now();
-        for _ in 0..stock_steps {
-            s.step();
-        }
-        let stock = start.elapsed().as_secs_f64() / stock_steps as f64;
+        let stock = if scene == "gas" {
+            let mut s = stock_scene(n);
+            for _ in 0..20 {
+                s.step();
+            }
+            let stock_steps = (200_000 / n).clamp(20, 2000);
+            let start = Instant::now();
+            for _ in 0..stock_steps {
+                s.step();
+            }
+            start.elapsed().as_secs_f64() / stock_steps as f64
+        } else {
+            f64::NAN
+        };
         println!(
-            "{n:5} {:.2e} {:10.1}  ({:8.1} {:8.1})  {:11.3e}  {:12.1}  {:13.1}",
+            "{scene:5} {n:5} {:.2e} {:10.1}  ({:8.1} {:8.1})  {:11.3e}  {:12.1}  {:13.1}",
             w.time_step(),
             per_step * 1e6,
             t_dem / steps as f64 * 1e6,

@@ -3,7 +3,7 @@
 //! `x_history.png`, `snapshots.png`, `vtk/`). Every file is written whole (temporary name,
 //! then rename).
 
-use crate::contact::geometry::{rod_rod_contact, RodAxis};
+use crate::contact::geometry::RodAxis;
 use crate::output::{
     self, plot_lines, plot_snapshots, write_contacts_csv, write_trajectory_csv, write_vtk_series,
     ContactSample, OutputError, RodOutline, RodPose, RodSample, Series,
@@ -84,7 +84,7 @@ pub struct RunSummary {
     pub contact_counts: BTreeMap<String, u64>,
     /// Final centre of every rod (m), scene order.
     pub final_positions: Vec<[f64; 3]>,
-    /// For every free rod, the first sample time at which it touches a fixed rod (s).
+    /// For every free rod, the first time it touches a fixed rod (s).
     pub time_to_reach_fixed: Vec<Option<f64>>,
     /// Warnings from the scene.
     pub warnings: Vec<String>,
@@ -157,6 +157,11 @@ pub fn run_scene(scene: &Scene, options: &RunOptions) -> Result<RunResult, RunEr
     let mut counts: BTreeMap<String, u64> = BTreeMap::new();
     let mut largest_overlap = 0.0f64;
     let mut time_to_fixed = vec![None; rods.len()];
+    let index_of: HashMap<ColliderHandle, usize> = rods
+        .iter()
+        .enumerate()
+        .map(|(i, r)| (r.collider, i))
+        .collect();
     let energy_start = energy(&world);
     let mut energy_max = energy_start;
 
@@ -168,6 +173,16 @@ pub fn run_scene(scene: &Scene, options: &RunOptions) -> Result<RunResult, RunEr
         if step > 0 {
             world.step();
             record_contacts(&world, &mut counts, &mut largest_overlap);
+            let now = world.time();
+            for_each_touching(&world, |a, b| {
+                for (rod, other) in [(a, b), (b, a)] {
+                    if let (Some(&i), Some(&j)) = (index_of.get(&rod), index_of.get(&other)) {
+                        if !fixed[i] && fixed[j] && time_to_fixed[i].is_none() {
+                            time_to_fixed[i] = Some(now);
+                        }
+                    }
+                }
+            });
         }
         let t = world.time();
         let last_sample = times.last().copied();
@@ -192,19 +207,6 @@ pub fn run_scene(scene: &Scene, options: &RunOptions) -> Result<RunResult, RunEr
                 });
             }
             energy_max = energy_max.max(energy(&world));
-            for (i, a) in rods.iter().enumerate() {
-                if fixed[i] || time_to_fixed[i].is_some() {
-                    continue;
-                }
-                let ax = axis_of(&world, *a);
-                let touches = rods
-                    .iter()
-                    .zip(&fixed)
-                    .any(|(b, &f)| f && rod_rod_contact(&ax, &axis_of(&world, *b)).is_some());
-                if touches {
-                    time_to_fixed[i] = Some(t);
-                }
-            }
         }
         if step % contact_every == 0 {
             sample_contacts(&world, &names, &mut contacts);
@@ -329,6 +331,27 @@ fn name(names: &HashMap<ColliderHandle, String>, c: ColliderHandle) -> String {
         .get(&c)
         .cloned()
         .unwrap_or_else(|| "other".to_string())
+}
+
+/// Calls `f` for every collider pair in contact after the last step, under either model.
+fn for_each_touching(world: &RodWorld, mut f: impl FnMut(ColliderHandle, ColliderHandle)) {
+    match world.contact_model() {
+        ContactModel::Paper => {
+            for c in world.contacts() {
+                f(c.collider1, c.collider2);
+            }
+        }
+        ContactModel::Rapier => {
+            for p in world.physics.narrow_phase.contact_pairs() {
+                if p.manifolds()
+                    .iter()
+                    .any(|m| m.points.iter().any(|q| q.dist <= 0.0))
+                {
+                    f(p.collider1, p.collider2);
+                }
+            }
+        }
+    }
 }
 
 /// Counts contact-steps per pattern and the largest overlap.
