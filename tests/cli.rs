@@ -13,20 +13,33 @@ fn scene(name: &str) -> String {
 
 #[test]
 fn laws_json_has_the_documented_shape() {
-    let out = cli().args(["laws", &scene("chute_brass_a.json"), "--json"]).output().unwrap();
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let out = cli()
+        .args(["laws", &scene("chute_brass_a.json"), "--json"])
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     let dt = v["time_step"].as_f64().unwrap();
     assert!(dt > 0.0 && dt < 1e-5);
     let pairs = v["pairs"].as_array().unwrap();
-    let wall = pairs.iter().find(|p| p["materials"] == serde_json::json!(["brass", "abs"])).unwrap();
+    let wall = pairs
+        .iter()
+        .find(|p| p["materials"] == serde_json::json!(["brass", "abs"]))
+        .unwrap();
     assert_eq!(wall["patterns"]["cylinder_wall"]["law"], "linear");
     assert!(wall["patterns"]["cylinder_wall"]["c"].as_f64().unwrap() > 0.0);
     assert_eq!(wall["patterns"]["cap_wall"]["law"], "hertz");
     assert!(wall["patterns"]["cap_wall"]["alpha"].as_f64().unwrap() > 0.0);
     assert_eq!(wall["radius"].as_f64().unwrap(), 1.98e-3);
     assert_eq!(wall["young_modulus"][1].as_f64().unwrap(), 2.65e9);
-    let rods = pairs.iter().find(|p| p["materials"] == serde_json::json!(["brass", "brass"])).unwrap();
+    let rods = pairs
+        .iter()
+        .find(|p| p["materials"] == serde_json::json!(["brass", "brass"]))
+        .unwrap();
     let inclined = &rods["patterns"]["inclined_cylinders"];
     for deg in ["90", "60", "45", "30", "15"] {
         assert!(inclined["k_at_deg"][deg].as_f64().unwrap() > 0.0);
@@ -43,12 +56,18 @@ fn laws_json_has_the_documented_shape() {
 
 #[test]
 fn bad_flags_and_files_are_named() {
-    let out = cli().args(["run", &scene("chute_brass_a.json"), "--law", "stock"]).output().unwrap();
+    let out = cli()
+        .args(["run", &scene("chute_brass_a.json"), "--law", "stock"])
+        .output()
+        .unwrap();
     assert!(!out.status.success());
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(err.contains("--law") && err.contains("stock"), "{err}");
 
-    let out = cli().args(["run", &scene("chute_brass_a.json"), "--duration", "-1"]).output().unwrap();
+    let out = cli()
+        .args(["run", &scene("chute_brass_a.json"), "--duration", "-1"])
+        .output()
+        .unwrap();
     assert!(!out.status.success());
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(err.contains("--duration") && err.contains("-1"), "{err}");

@@ -27,14 +27,23 @@ static GLOBAL: Counting = Counting;
 fn apply_forces_does_not_allocate() {
     let (mut w, _, brass, abs) = world(0.3, 0.6);
     w.set_gravity(Vector::new(0.0, 0.0, -9.81));
-    w.insert_wall(WallBuilder::plane(Vector::ZERO, Vector::Z, abs)).unwrap();
+    w.insert_wall(WallBuilder::plane(Vector::ZERO, Vector::Z, abs))
+        .unwrap();
     // a pile: rods on the floor, crossing and parallel on top, one standing on its cap
     for i in 0..4 {
-        w.insert_rod(RodBuilder::new(R, L, brass).axis(Vector::X).translation(Vector::new(0.0, 4.0 * R * i as f64, R)))
-            .unwrap();
-    }
-    w.insert_rod(RodBuilder::new(R, L, brass).axis(Vector::Y).translation(Vector::new(0.0, 0.0, 3.0 * R)))
+        w.insert_rod(
+            RodBuilder::new(R, L, brass)
+                .axis(Vector::X)
+                .translation(Vector::new(0.0, 4.0 * R * i as f64, R)),
+        )
         .unwrap();
+    }
+    w.insert_rod(
+        RodBuilder::new(R, L, brass)
+            .axis(Vector::Y)
+            .translation(Vector::new(0.0, 0.0, 3.0 * R)),
+    )
+    .unwrap();
     w.insert_rod(RodBuilder::new(R, L, brass).translation(Vector::new(0.03, 0.03, 0.5 * L + R)))
         .unwrap();
     w.use_auto_time_step().unwrap();
@@ -44,12 +53,27 @@ fn apply_forces_does_not_allocate() {
     assert!(w.contacts().len() >= 5, "contacts {}", w.contacts().len());
     // one call on this state first: the contact list may grow to this state's count once
     let p = &mut w.physics;
-    w.dem.apply_forces(&p.integration_parameters, &mut p.bodies, &p.colliders, &p.narrow_phase);
+    w.dem.apply_forces(
+        &p.integration_parameters,
+        &mut p.bodies,
+        &p.colliders,
+        &p.narrow_phase,
+    );
     let before = ALLOCATIONS.load(Ordering::Relaxed);
     for _ in 0..1000 {
         let p = &mut w.physics;
-        w.dem.apply_forces(&p.integration_parameters, &mut p.bodies, &p.colliders, &p.narrow_phase);
+        w.dem.apply_forces(
+            &p.integration_parameters,
+            &mut p.bodies,
+            &p.colliders,
+            &p.narrow_phase,
+        );
     }
     let after = ALLOCATIONS.load(Ordering::Relaxed);
-    assert_eq!(after - before, 0, "apply_forces allocated {} times in 1000 calls", after - before);
+    assert_eq!(
+        after - before,
+        0,
+        "apply_forces allocated {} times in 1000 calls",
+        after - before
+    );
 }
