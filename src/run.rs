@@ -579,9 +579,17 @@ pub fn write_comparison(dir: &Path, runs: &[LabelledRun]) -> Result<Vec<PathBuf>
             }
         }
         let path = dir.join("paper_runs.png");
+        let title = if paper.len() == 2 {
+            format!(
+                "paper's laws: {} (solid) against {} (dashed)",
+                paper[0].label, paper[1].label
+            )
+        } else {
+            "paper's laws: every run (solid and dashed alternate between runs)".to_string()
+        };
         plot_lines(
             &path,
-            "paper's laws: every run (solid and dashed alternate between runs)",
+            &title,
             "time t (s)",
             "x down the chute (mm)",
             &series,
