@@ -5,7 +5,7 @@
 //! to pull at its end (the dashpot goes on acting until the overlap is zero). A real contact of
 //! these materials does not pull, so by default ([`ContactEnd::NonTensile`]) the normal force is
 //! clamped at zero and the contact ends when the force does. Clamping alone would raise the
-//! rebound above `e` (about 0.66 instead of 0.6), so the damping is calibrated for the
+//! rebound above `e` (0.632 instead of 0.6, Schwager & Pöschel 2007), so the damping is calibrated for the
 //! clamped law instead: the damping ratio (linear) or `α` (Hertz) is found by bisection on the
 //! rebound of the dimensionless contact equation, integrated with RK4. Both ends are offered;
 //! each matches `e`.
@@ -191,6 +191,6 @@ mod tests {
     #[test]
     fn clamped_eq6_overshoots() {
         let z = eq6_damping_ratio(0.6);
-        assert!(rebound_ratio_linear(z, ContactEnd::NonTensile) > 0.62);
+        assert!((rebound_ratio_linear(z, ContactEnd::NonTensile) - 0.632).abs() < 1e-3);
     }
 }
