@@ -253,6 +253,7 @@ impl DemPipeline {
     pub fn register_wall(
         &mut self,
         collider: ColliderHandle,
+        bodies: &RigidBodySet,
         colliders: &ColliderSet,
         material: MaterialId,
     ) -> Result<WallHandle, DemError> {
@@ -274,6 +275,14 @@ impl DemPipeline {
                 "a wall needs a parent body",
             )
         })?;
+        if bodies.get(body).is_none_or(|b| b.is_dynamic()) {
+            // The DEM treats walls as immovable and writes no reaction onto them.
+            return Err(DemError::unknown(
+                "wall.collider",
+                format!("{collider:?}"),
+                "a wall's body must be fixed or kinematic",
+            ));
+        }
         self.registry.insert(Entity {
             collider,
             body,

@@ -10,9 +10,10 @@
 //!   approach speed `v` (Johnson §11.4: `2.87 (m*² / (R* E*² v))^(1/5)` when `k = 4/3 E* sqrt(R*)`),
 //!   at the scene's reference impact speed.
 //!
-//! The inclined law is taken at 15°; near the parallel switch its local stiffness can reach
-//! 1.5 times the line law's (`d(kδ^1.5)/dδ = 1.5 F/δ` where the two forces are equal), which
-//! the fraction covers.
+//! The inclined law is listed at 15°; it is used only above the parallel switch angle
+//! (see [`crate::contact::law::rod_rod_forces`]), where its force is 0.67-0.93 of the line
+//! law's (`tests/switches.rs`), so its local stiffness `1.5 F/δ` is at most 1.4 times the
+//! line law's, which the fraction covers.
 
 use crate::contact::geometry::RodAxis;
 use crate::contact::law::rod_rod_forces;

@@ -23,7 +23,7 @@ fn dem_pairs_have_no_manifolds_and_stock_pairs_keep_theirs() {
         dem.materials().id("brass").unwrap(),
         dem.materials().id("abs").unwrap(),
     );
-    dem.register_wall(floor_collider, &world.colliders, abs)
+    dem.register_wall(floor_collider, &world.bodies, &world.colliders, abs)
         .unwrap();
     let rod = dem
         .insert_rod(

@@ -184,3 +184,20 @@ fn inclined_cylinders() {
         assert!((f + Vector::Z * expected).length() < 1e-5 * expected);
     }
 }
+
+/// L = 0 is a sphere: whatever its axis, the cap law of eq 9 with the whole overlap.
+#[test]
+fn sphere_on_wall_takes_the_whole_overlap() {
+    for axis in [Vector::X, Vector::new(1.0, 0.0, 0.3), Vector::Z] {
+        let (mut w, _, brass, abs) = world(0.0, 0.5);
+        w.insert_wall(WallBuilder::plane(Vector::ZERO, Vector::Z, abs)).unwrap();
+        let ball = w
+            .insert_rod(RodBuilder::new(R, 0.0, brass).axis(axis).translation(Vector::new(0.0, 0.0, R - DELTA)))
+            .unwrap();
+        let (c, _) = single_contact(&mut w, ball);
+        assert_eq!(c.pattern(), ContactPattern::CapWall);
+        let (ep, ew) = (103e9, 2.65e9);
+        let k = 4.0 * R.sqrt() / 3.0 * ep * ew / ((1.0 - NU * NU) * ew + (1.0 - NU * NU) * ep);
+        assert!(rel(c.forces.normal_force, k * DELTA.powf(1.5)) < 1e-9, "axis {axis:?}");
+    }
+}

@@ -127,13 +127,17 @@ fn rebound(law: Law, d: f64, end: ContactEnd) -> f64 {
     0.0
 }
 
-/// Bisection for the damping parameter in `[0, upper]` whose rebound is `target`; the rebound
-/// falls monotonically with damping.
+/// Bisection for the damping parameter whose rebound is `target`, from `[0, upper]` widened
+/// until it brackets the target; the rebound falls monotonically with damping.
 fn calibrate(target: f64, upper: f64, rebound_of: impl Fn(f64) -> f64) -> f64 {
     if target >= 1.0 {
         return 0.0;
     }
     let (mut lo, mut hi) = (0.0, upper);
+    while rebound_of(hi) > target && hi < 1e4 {
+        lo = hi;
+        hi *= 2.0;
+    }
     for _ in 0..48 {
         let mid = 0.5 * (lo + hi);
         if rebound_of(mid) > target {
@@ -176,7 +180,7 @@ mod tests {
     #[test]
     fn calibrations_return_the_requested_rebound() {
         for end in [ContactEnd::Tensile, ContactEnd::NonTensile] {
-            for e in [0.1, 0.3, 0.6, 0.9, 0.99] {
+            for e in [0.005, 0.1, 0.3, 0.6, 0.9, 0.99] {
                 let z = linear_damping_ratio(e, end);
                 assert!((rebound_ratio_linear(z, end) - e).abs() < 1e-6);
                 let a = hertz_damping_alpha(e, end);

@@ -8,7 +8,9 @@
 //! per-contact history: a rod that friction can hold on a slope stays put up to a creep of
 //! `a_t Δt` (m/s), the slip that the unbalanced tangential acceleration `a_t` builds in one
 //! step before friction removes it again (5 µm/s for `g sin 30°` at Δt = 1 µs), and one on a
-//! steeper slope slides with the full `μ F_n`, at `g (sin θ - μ cos θ)`.
+//! steeper slope slides with the full `μ F_n`, at `g (sin θ - μ cos θ)`. The stick limit is
+//! per contact point: a body held at n points can overshoot to a reversed slip of at most
+//! `(n - 1) μ F_n Δt / m`, which the next step removes.
 
 use rapier3d_f64::math::Vector;
 

@@ -155,6 +155,8 @@ pub fn any_perpendicular(v: Vector) -> Vector {
 pub struct LineProfile {
     /// Integral of the positive penetration over the stretch (m²).
     pub integral: f64,
+    /// Integral of its square (m³), for the stored energy of a linear line law.
+    pub integral_sq: f64,
     /// Length of the loaded part (m).
     pub loaded_length: f64,
     /// Position of the centroid of the loaded penetration, from the start (m).
@@ -171,6 +173,7 @@ pub fn line_profile(start: f64, end: f64, length: f64) -> Option<LineProfile> {
         let sum = start + end;
         return Some(LineProfile {
             integral: 0.5 * length * sum,
+            integral_sq: length * (start * start + start * end + end * end) / 3.0,
             loaded_length: length,
             centroid: length * (start + 2.0 * end) / (3.0 * sum),
         });
@@ -189,9 +192,33 @@ pub fn line_profile(start: f64, end: f64, length: f64) -> Option<LineProfile> {
     };
     Some(LineProfile {
         integral: 0.5 * deep * reach,
+        integral_sq: deep * deep * reach / 3.0,
         loaded_length: reach,
         centroid,
     })
+}
+
+/// The penetration profile along `[lo, hi]` through three samples: the two ends and `mid`
+/// (inside), linear in between; `None` if nothing penetrates. Positions are from `lo`.
+pub fn line_profile_3(lo: (f64, f64), mid: (f64, f64), hi: (f64, f64)) -> Option<LineProfile> {
+    let first = line_profile(lo.1, mid.1, mid.0 - lo.0);
+    let second = line_profile(mid.1, hi.1, hi.0 - mid.0).map(|p| LineProfile {
+        centroid: p.centroid + (mid.0 - lo.0),
+        ..p
+    });
+    match (first, second) {
+        (Some(p), None) | (None, Some(p)) => Some(p),
+        (None, None) => None,
+        (Some(p), Some(q)) => {
+            let integral = p.integral + q.integral;
+            Some(LineProfile {
+                integral,
+                integral_sq: p.integral_sq + q.integral_sq,
+                loaded_length: p.loaded_length + q.loaded_length,
+                centroid: (p.integral * p.centroid + q.integral * q.centroid) / integral,
+            })
+        }
+    }
 }
 
 /// A rod on a plane wall: the line part along the cylinder's lowest generator and the parts
@@ -270,11 +297,14 @@ pub fn rod_wall_contact(
     let mut caps = [None, None];
     for (i, cap) in caps.iter_mut().enumerate() {
         let outward = if i == 0 { -rod.axis } else { rod.axis };
-        // The cap's deepest point is on the hemisphere only if the cap faces the wall.
-        if outward.dot(normal) > 0.0 {
+        // The cap's deepest point is on the hemisphere only if the cap faces the wall; with
+        // no cylinder (L = 0) the two caps are one sphere, counted once.
+        if (h > 0.0 && outward.dot(normal) > 0.0) || (h == 0.0 && i == 1) {
             continue;
         }
-        let excess = (r - z[i]) - gen[i].max(0.0);
+        // The cap carries what the generator does not; with no cylinder (L = 0), everything.
+        let carried = if h > 0.0 { gen[i].max(0.0) } else { 0.0 };
+        let excess = (r - z[i]) - carried;
         if excess > 0.0 && r - z[i] > 0.0 {
             let end = rod.point(if i == 0 { -h } else { h });
             *cap = Some(WallCap {

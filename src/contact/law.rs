@@ -4,12 +4,13 @@
 use super::damping::{linear_damping_coefficient, ContactEnd};
 use super::friction::coulomb_friction;
 use super::geometry::{
-    axis_overlap, line_profile, rod_rod_contact, rod_wall_contact, RodAxis, RodRodParts,
+    axis_overlap, line_profile_3, rod_rod_contact, rod_wall_contact, RodAxis, RodRodParts,
 };
 use super::pattern::ContactPattern;
 use super::stiffness::{
-    cap_cap_stiffness, cap_cylinder_stiffness, cap_wall_stiffness, inclined_cylinder_stiffness,
-    line_contact_load, line_stiffness, LineLaw,
+    cap_cap_stiffness, cap_cylinder_stiffness, cap_wall_stiffness,
+    crossed_cylinder_major_semi_axis, inclined_cylinder_stiffness, line_contact_load,
+    line_stiffness, LineLaw,
 };
 use rapier3d_f64::math::{Matrix, Vector};
 
@@ -122,8 +123,8 @@ pub struct ContactForces {
     pub tangential_force: Vector,
     /// Elastic energy stored in the contact (J).
     pub elastic_energy: f64,
-    /// The forces, up to three (line part and two caps on a wall).
-    pub parts: [Option<PointForce>; 3],
+    /// The forces, up to four (a line contact acts at two points; a wall adds two caps).
+    pub parts: [Option<PointForce>; 4],
 }
 
 impl ContactForces {
@@ -168,10 +169,9 @@ fn spot_force(
 ) -> (f64, Vector) {
     let v_rel = b1.velocity_at(spot.point) - b2.velocity_at(spot.point);
     let vn = v_rel.dot(spot.normal);
-    let rate = -vn; // δ̇
-                    // The dashpot acts on δ̇ at t_n, from the velocities extrapolated to t_n (see
-                    // [`Kinematics::linvel_now`]); friction acts on rapier's velocities, the ones the step
-                    // will update.
+    // The dashpot acts on δ̇ at t_n, from the velocities extrapolated to t_n (see
+    // [`Kinematics::linvel_now`]); friction acts on rapier's velocities, the ones the step
+    // will update.
     let rate_now =
         -(b1.velocity_now_at(spot.point) - b2.velocity_now_at(spot.point)).dot(spot.normal);
     let mut damping_force = spot.damping * rate_now;
@@ -180,9 +180,12 @@ fn spot_force(
         // step. The force at t_n stands for [t_n - Δt/2, t_n + Δt/2], while the exact
         // damping impulse since the onset is ∫ c δ̇ dt = c δ_n: a contact that began during
         // the last step (δ < δ̇ Δt) gets the difference, c (δ_n - δ̇ Δt/2).
-        if spot.linear_overlap > 0.0 && rate > 0.0 && spot.linear_overlap < rate * settings.dt {
+        if spot.linear_overlap > 0.0
+            && rate_now > 0.0
+            && spot.linear_overlap < rate_now * settings.dt
+        {
             damping_force +=
-                spot.damping * (spot.linear_overlap - 0.5 * rate * settings.dt) / settings.dt;
+                spot.damping * (spot.linear_overlap - 0.5 * rate_now * settings.dt) / settings.dt;
         }
     }
     let mut fn_ = spot.elastic + damping_force;
@@ -248,7 +251,7 @@ struct Pair<'a> {
 
 impl Pair<'_> {
     /// The forces of the loaded spots, summed into `contact` (whose force fields are zero).
-    fn finish(&self, mut contact: ContactForces, spots: &[Option<Spot>; 3]) -> ContactForces {
+    fn finish(&self, mut contact: ContactForces, spots: &[Option<Spot>; 4]) -> ContactForces {
         for (part, spot) in contact.parts.iter_mut().zip(spots) {
             if let Some(spot) = spot {
                 let (fn_, ft) = spot_force(spot, self.b1, self.b2, self.constants, self.settings);
@@ -280,22 +283,28 @@ fn described(
         normal_force: 0.0,
         tangential_force: Vector::ZERO,
         elastic_energy,
-        parts: [None; 3],
+        parts: [None; 4],
     }
 }
+
+/// Shortest common stretch (in radii of the thinner rod) over which a contact whose closest
+/// points involve a cap may still be a line contact: shorter, the caps are what touch.
+const MIN_LINE_FOR_CAPS: f64 = 2.0;
 
 /// Contact of rod A (body 1) on rod B (body 2), or `None` if they do not touch.
 ///
 /// The closest points of the axes give the point pattern (cap on cap, eq 10; cap on cylinder,
-/// eq 11; inclined cylinders, eq 14 at the crossing angle). The parallel law (eqs 12-13, 5)
-/// is evaluated on the common stretch of the axes (its length is the `L` of eq 13), with the
-/// overlap varying linearly between the stretch's ends. **Switch rule:** the pattern whose
-/// elastic force is larger wins. Both describe the same interpenetration: the point law
-/// sees it at one spot, the line law along the stretch; for crossing axes the stretch ends
-/// are clear and the line force vanishes, for axes near parallel the line law takes over as
-/// soon as it carries more. The elastic force is therefore continuous across the
-/// parallel/inclined switch, whatever the overlap; the damping term is not (eq 6 against
-/// eq 8), and jumps between the point patterns are those of the paper's own laws.
+/// eq 11; inclined cylinders, eq 14 at the crossing angle). **Switch rule** (parallel or
+/// not): the contact is the parallel line contact (eqs 12-13, 5) when the Hertz contact
+/// ellipse of two cylinders crossing at this angle and overlap would be at least as long as
+/// the common stretch of the two axes (the `L` of eq 13): its major axis
+/// `2 sqrt(δ/(2A))` (see [`crossed_cylinder_major_semi_axis`]) reaches the whole overlap, and
+/// an ellipse cannot be longer than the cylinders it lies on. At the switch eq 14 and the
+/// line law give forces of the same order (the jump is measured in `tests/switches.rs`); below
+/// it eq 14, which grows without bound as the angle closes, is never used. A contact whose
+/// closest points involve a cap becomes a line contact only over a stretch of at least two
+/// radii. The line law's overlap varies piecewise linearly through the stretch's ends and the
+/// closest point.
 pub fn rod_rod_forces(
     a: &RodAxis,
     ka: &Kinematics,
@@ -313,6 +322,67 @@ pub fn rod_rod_forces(
         settings,
     };
     let es = pair.e_star;
+    let reach = a.radius + b.radius;
+    let angle = a.axis.dot(b.axis).abs().min(1.0).acos();
+    let (lo, hi) = axis_overlap(a, b);
+    let stretch = hi - lo;
+    let is_cylinders = matches!(c.parts, RodRodParts::Cylinders { .. });
+    let line_possible = stretch > 0.0
+        && (is_cylinders || stretch >= MIN_LINE_FOR_CAPS * a.radius.min(b.radius))
+        && 2.0 * crossed_cylinder_major_semi_axis(a.radius, b.radius, angle, c.overlap) >= stretch;
+    if line_possible {
+        let depth = |s: f64| {
+            let p = a.point(s);
+            let t = (p - b.center)
+                .dot(b.axis)
+                .clamp(-b.half_length, b.half_length);
+            reach - (p - b.point(t)).length()
+        };
+        let sc = c.s.clamp(lo, hi);
+        let profile = line_profile_3((lo, depth(lo)), (sc, depth(sc)), (hi, depth(hi)));
+        let re = a.radius * b.radius / reach;
+        if let Some(profile) = profile {
+            let (elastic, k_line) = line_elastic(
+                settings.line_law,
+                stretch,
+                re,
+                es,
+                profile.integral,
+                profile.loaded_length,
+            );
+            if k_line > 0.0 {
+                let pa = a.point(lo + profile.centroid);
+                let t = (pa - b.center)
+                    .dot(b.axis)
+                    .clamp(-b.half_length, b.half_length);
+                let gap = pa - b.point(t);
+                let normal = if gap.length() > 0.0 {
+                    gap.normalize()
+                } else {
+                    c.normal
+                };
+                let delta = reach - gap.length();
+                let spots = line_spots(
+                    b.point(t) + normal * (b.radius - 0.5 * delta),
+                    a.axis,
+                    normal,
+                    profile.loaded_length,
+                    elastic,
+                    linear_damping_coefficient(m, k_line, pair.damping_ratio),
+                    profile.integral / profile.loaded_length,
+                );
+                let energy = 0.5 * elastic * profile.integral_sq / profile.integral;
+                let contact = described(
+                    ContactPattern::ParallelCylinders,
+                    normal,
+                    c.overlap,
+                    profile.loaded_length,
+                    energy,
+                );
+                return Some(bodies.finish(contact, &[Some(spots.0), Some(spots.1), None, None]));
+            }
+        }
+    }
     let (pattern, k) = match c.parts {
         RodRodParts::CapCap => (
             ContactPattern::CapCap,
@@ -332,64 +402,33 @@ pub fn rod_rod_forces(
         ),
     };
     let point = hertz_spot(c.point, c.normal, k, c.overlap, m, pair.alpha);
-    // The line alternative along the common stretch.
-    let (lo, hi) = axis_overlap(a, b);
-    let reach = a.radius + b.radius;
-    let depth = |s: f64| {
-        let p = a.point(s);
-        let t = (p - b.center)
-            .dot(b.axis)
-            .clamp(-b.half_length, b.half_length);
-        reach - (p - b.point(t)).length()
-    };
-    let line = if hi > lo {
-        line_profile(depth(lo), depth(hi), hi - lo).map(|profile| (profile, hi - lo))
-    } else {
-        None
-    };
-    if let Some((profile, length)) = line {
-        let re = a.radius * b.radius / reach;
-        let (elastic, k_line) = line_elastic(
-            settings.line_law,
-            length,
-            re,
-            es,
-            profile.integral,
-            profile.loaded_length,
-        );
-        if elastic > point.elastic {
-            let pa = a.point(lo + profile.centroid);
-            let t = (pa - b.center)
-                .dot(b.axis)
-                .clamp(-b.half_length, b.half_length);
-            let gap = pa - b.point(t);
-            let normal = if gap.length() > 0.0 {
-                gap.normalize()
-            } else {
-                c.normal
-            };
-            let delta = reach - gap.length();
-            let spot = Spot {
-                point: b.point(t) + normal * (b.radius - 0.5 * delta),
-                normal,
-                elastic,
-                damping: linear_damping_coefficient(m, k_line, pair.damping_ratio),
-                linear_overlap: delta,
-            };
-            let energy = 0.5 * elastic * profile.integral / profile.loaded_length;
-            let contact = described(
-                ContactPattern::ParallelCylinders,
-                normal,
-                c.overlap,
-                profile.loaded_length,
-                energy,
-            );
-            return Some(bodies.finish(contact, &[Some(spot), None, None]));
-        }
-    }
     let energy = 0.4 * point.elastic * c.overlap;
     let contact = described(pattern, c.normal, c.overlap, 0.0, energy);
-    Some(bodies.finish(contact, &[Some(point), None, None]))
+    Some(bodies.finish(contact, &[Some(point), None, None, None]))
+}
+
+/// A line contact as two spots at the Gauss points `±ℓ/(2√3)` of its loaded length `length`
+/// around its centroid `center`, along `direction`, each with half the force and half the
+/// dashpot: the same force and moment as one spot, and a distributed dashpot's resistance to
+/// rocking about the centroid (`c ℓ²/12` times the rocking rate), which a single spot lacks.
+fn line_spots(
+    center: Vector,
+    direction: Vector,
+    normal: Vector,
+    length: f64,
+    elastic: f64,
+    damping: f64,
+    mean_overlap: f64,
+) -> (Spot, Spot) {
+    let offset = direction * (length / (2.0 * 3f64.sqrt()));
+    let spot = |point| Spot {
+        point,
+        normal,
+        elastic: 0.5 * elastic,
+        damping: 0.5 * damping,
+        linear_overlap: mean_overlap,
+    };
+    (spot(center - offset), spot(center + offset))
 }
 
 /// Contact of a rod (body 1) with the plane wall through `plane_point` with outward normal
@@ -411,7 +450,7 @@ pub fn rod_wall_forces(
     let c = rod_wall_contact(rod, plane_point, normal)?;
     let m = effective_mass(kr, kw);
     let length = 2.0 * rod.half_length;
-    let mut spots: [Option<Spot>; 3] = [None, None, None];
+    let mut spots: [Option<Spot>; 4] = [None, None, None, None];
     let (mut line_elastic_force, mut cap_elastic_force) = (0.0, 0.0f64);
     let (mut overlap, mut contact_length, mut energy) = (0.0f64, 0.0, 0.0);
     if let Some(line) = c.line {
@@ -423,17 +462,23 @@ pub fn rod_wall_forces(
             line.profile.integral,
             line.profile.loaded_length,
         );
-        line_elastic_force = elastic;
-        overlap = line.max_overlap;
-        contact_length = line.profile.loaded_length;
-        energy += 0.5 * elastic * line.profile.integral / line.profile.loaded_length;
-        spots[0] = Some(Spot {
-            point: line.point,
-            normal,
-            elastic,
-            damping: linear_damping_coefficient(m, k_line, pair.damping_ratio),
-            linear_overlap: line.profile.integral / line.profile.loaded_length,
-        });
+        if k_line > 0.0 {
+            line_elastic_force = elastic;
+            overlap = line.max_overlap;
+            contact_length = line.profile.loaded_length;
+            energy += 0.5 * elastic * line.profile.integral_sq / line.profile.integral;
+            let (s1, s2) = line_spots(
+                line.point,
+                rod.axis,
+                normal,
+                line.profile.loaded_length,
+                elastic,
+                linear_damping_coefficient(m, k_line, pair.damping_ratio),
+                line.profile.integral / line.profile.loaded_length,
+            );
+            spots[0] = Some(s1);
+            spots[1] = Some(s2);
+        }
     }
     let k_cap = cap_wall_stiffness(rod.radius, pair.e_star);
     for (i, cap) in c.caps.iter().enumerate() {
@@ -442,7 +487,7 @@ pub fn rod_wall_forces(
             cap_elastic_force = cap_elastic_force.max(spot.elastic);
             overlap = overlap.max(cap.overlap);
             energy += 0.4 * spot.elastic * cap.overlap;
-            spots[1 + i] = Some(spot);
+            spots[2 + i] = Some(spot);
         }
     }
     let pattern = if line_elastic_force >= cap_elastic_force {

@@ -178,10 +178,32 @@ pub fn cap_cap_stiffness(radius1: f64, radius2: f64, e_star: f64) -> f64 {
 /// The ellipticity correction of eq 11: `0.974^(-3/2)`.
 pub const CAP_CYLINDER_ELLIPTICITY: f64 = 0.974;
 
+/// Semi-major axis (m) of the contact ellipse of two cylinders of radii `r1`, `r2` (m)
+/// crossing at `angle` (rad) with overlap `overlap` (m): `sqrt(δ / (2A))`, with `A` the smaller
+/// principal relative curvature, `A = ((A+B) - (B-A))/2`, `A+B = (1/r1 + 1/r2)/2`,
+/// `B-A = sqrt(1/r1² + 1/r2² + 2 cos 2θ/(r1 r2))/2` (Johnson eq 4.3); `sqrt(δ/(2A))` is the
+/// Hertz radius `sqrt(R δ)` of a circular contact, applied to the major axis. Infinite for
+/// parallel axes.
+pub fn crossed_cylinder_major_semi_axis(r1: f64, r2: f64, angle: f64, overlap: f64) -> f64 {
+    let sum = 0.5 * (1.0 / r1 + 1.0 / r2);
+    let diff = 0.5
+        * (1.0 / (r1 * r1) + 1.0 / (r2 * r2) + 2.0 * (2.0 * angle).cos() / (r1 * r2))
+            .max(0.0)
+            .sqrt();
+    // sum - diff loses every digit at small angles; sum² - diff² = sin²θ / (r1 r2) exactly.
+    let a = 0.5 * angle.sin().powi(2) / (r1 * r2) / (sum + diff);
+    if a <= 0.0 {
+        f64::INFINITY
+    } else {
+        (overlap / (2.0 * a)).sqrt()
+    }
+}
+
 /// Hertz constant `k` (N/m^1.5) of a cap of radius `cap_radius` on the cylindrical part of a
 /// rod of radius `cylinder_radius`, eq 11: `k = 0.974^(-3/2) (4/3) E* sqrt(R_e)` with the
 /// mean-curvature radius `1/R_e = (2/r_cap + 1/r_cyl)/2` (`R_e = 2r/3` for equal radii, so that
-/// the paper's `0.974^(-3/2) sqrt(8r/27) E/(1-ν²)` comes back).
+/// the paper's `0.974^(-3/2) sqrt(8r/27) E/(1-ν²)` comes back). The 0.974 correction belongs
+/// to the 2:1 curvature ratio of equal radii; for unequal radii it is kept as an approximation.
 pub fn cap_cylinder_stiffness(cap_radius: f64, cylinder_radius: f64, e_star: f64) -> f64 {
     let re = 2.0 / (2.0 / cap_radius + 1.0 / cylinder_radius);
     CAP_CYLINDER_ELLIPTICITY.powf(-1.5) * 4.0 / 3.0 * e_star * re.sqrt()
@@ -256,11 +278,13 @@ pub fn inclined_cylinder_factor(angle: f64) -> f64 {
     (2.0 * k / (PI * eps)).powf(-1.5)
 }
 
-/// Smallest crossing angle (rad) the inclined law is evaluated at: below 0.05° two cylinders
-/// are parallel for the classifier whatever their overlap (see `pattern`).
-pub const MIN_INCLINED_ANGLE: f64 = 0.05 * PI / 180.0;
+/// Smallest crossing angle (rad) eq 14 is tabulated for, 1e-4°. The classifier
+/// ([`crate::contact::law::rod_rod_forces`]) makes cylinders that cross at small angles
+/// parallel long before that for any overlap above 1e-14 m; below it the table's last value
+/// is used.
+pub const MIN_INCLINED_ANGLE: f64 = 1e-4 * PI / 180.0;
 
-const TABLE_SIZE: usize = 4096;
+const TABLE_SIZE: usize = 8192;
 
 /// `ln` of [`inclined_cylinder_factor`] tabulated uniformly in `ln θ` from
 /// [`MIN_INCLINED_ANGLE`] to 90°, so the per-contact cost is one interpolation.
@@ -291,7 +315,8 @@ pub fn inclined_cylinder_factor_fast(angle: f64) -> f64 {
 
 /// Hertz constant `k` (N/m^1.5) of two cylinders crossing at `angle` (rad), eq 14:
 /// `k = (2/3) sqrt(r) (2K/(π ε))^(-3/2) E/(1-ν²)`, here `(4/3) E* sqrt(r) (2K/(πε))^(-3/2)`
-/// with `r = sqrt(r1 r2)` (the crossed-cylinder radius of Hertz theory, exact at 90°).
+/// with `r = sqrt(r1 r2)` for unequal radii (the paper has one radius; exact for equal radii,
+/// an approximation otherwise, where the ellipse is not circular even at 90°).
 pub fn inclined_cylinder_stiffness(radius1: f64, radius2: f64, e_star: f64, angle: f64) -> f64 {
     4.0 / 3.0 * e_star * (radius1 * radius2).sqrt().sqrt() * inclined_cylinder_factor_fast(angle)
 }
