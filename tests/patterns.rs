@@ -53,7 +53,11 @@ fn cylinder_on_wall() {
         .unwrap();
     let (c, f) = single_contact(&mut w, rod);
     assert_eq!(c.pattern(), ContactPattern::CylinderWall);
-    let expected = line_k(L, R, compliance(103e9) + compliance(2.65e9)) * DELTA;
+    // eqs 3-5 along the generator, and eq 9 at each end's deepest point (as deep)
+    let (ep, ew) = (103e9, 2.65e9);
+    let k9 = 4.0 * R.sqrt() / 3.0 * ep * ew / ((1.0 - NU * NU) * ew + (1.0 - NU * NU) * ep);
+    let expected =
+        line_k(L, R, compliance(ep) + compliance(ew)) * DELTA + 2.0 * k9 * DELTA.powf(1.5);
     assert!(
         rel(c.forces.normal_force, expected) < 1e-6,
         "{} vs {expected}",
@@ -190,14 +194,22 @@ fn inclined_cylinders() {
 fn sphere_on_wall_takes_the_whole_overlap() {
     for axis in [Vector::X, Vector::new(1.0, 0.0, 0.3), Vector::Z] {
         let (mut w, _, brass, abs) = world(0.0, 0.5);
-        w.insert_wall(WallBuilder::plane(Vector::ZERO, Vector::Z, abs)).unwrap();
+        w.insert_wall(WallBuilder::plane(Vector::ZERO, Vector::Z, abs))
+            .unwrap();
         let ball = w
-            .insert_rod(RodBuilder::new(R, 0.0, brass).axis(axis).translation(Vector::new(0.0, 0.0, R - DELTA)))
+            .insert_rod(
+                RodBuilder::new(R, 0.0, brass)
+                    .axis(axis)
+                    .translation(Vector::new(0.0, 0.0, R - DELTA)),
+            )
             .unwrap();
         let (c, _) = single_contact(&mut w, ball);
         assert_eq!(c.pattern(), ContactPattern::CapWall);
         let (ep, ew) = (103e9, 2.65e9);
         let k = 4.0 * R.sqrt() / 3.0 * ep * ew / ((1.0 - NU * NU) * ew + (1.0 - NU * NU) * ep);
-        assert!(rel(c.forces.normal_force, k * DELTA.powf(1.5)) < 1e-9, "axis {axis:?}");
+        assert!(
+            rel(c.forces.normal_force, k * DELTA.powf(1.5)) < 1e-9,
+            "axis {axis:?}"
+        );
     }
 }

@@ -221,8 +221,8 @@ pub fn line_profile_3(lo: (f64, f64), mid: (f64, f64), hi: (f64, f64)) -> Option
     }
 }
 
-/// A rod on a plane wall: the line part along the cylinder's lowest generator and the parts
-/// of the two caps that reach deeper than that line.
+/// A rod on a plane wall: the line part along the cylinder's lowest generator and the deepest
+/// points of its two ends.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct RodWallContact {
     /// Outward unit normal of the wall (from the wall towards the rod).
@@ -244,12 +244,12 @@ pub struct WallLine {
     pub max_overlap: f64,
 }
 
-/// A cap's part of a rod-wall contact.
+/// An end's part of a rod-wall contact.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct WallCap {
-    /// The cap's penetration beyond the generator's (m): `δ_cap - max(δ_line_end, 0)`.
+    /// Depth of the end's deepest point below the wall (m).
     pub overlap: f64,
-    /// Contact point (the cap's deepest point, moved up by half the overlap).
+    /// Contact point (the deepest point, moved up by half the overlap).
     pub point: Vector,
 }
 
@@ -257,13 +257,14 @@ pub struct WallCap {
 /// or `None` if the rod is clear of it.
 ///
 /// The rod touches the wall with the lowest generator of its cylinder (a straight line of
-/// length L at distance r from the axis, penetration varying linearly along it) and with its
-/// caps. The line part is loaded where the generator penetrates; each cap carries only the
-/// penetration that reaches beyond the generator's end, `r(1 - cos φ)` at most for an axis
-/// tilted by φ. Flat on the wall the caps carry nothing and the paper's line law (eqs 3-5)
-/// is recovered; tilted by more than `acos(1 - δ/r)` the generator is clear and the cap law
-/// (eqs 8-9) alone remains; in between the two parts share the load, so that the total force
-/// is continuous through the switch from cylinder-on-wall to cap-on-wall.
+/// length L at distance r from the axis, penetration varying linearly along it) and with the
+/// deepest points of its two ends (on the hemisphere where the cap faces the wall, else on the
+/// rim). Both parts are always evaluated and their forces add: each is a function of the depth
+/// of its own points alone, so the total force is conservative and continuous through every
+/// change of posture. Lying flat, the line part carries the paper's line law (eqs 3-5) and the
+/// two ends add their own Hertz contacts (eq 9), `2 k_9 δ^1.5`, which is 1e-4 of the line force
+/// at the overlap of the rod's weight and 2e-3 at an impact overlap of 1 µm; tilted past
+/// `acos(1 - δ/r)` the generator is clear and the cap law alone remains.
 pub fn rod_wall_contact(
     rod: &RodAxis,
     plane_point: Vector,
@@ -296,20 +297,27 @@ pub fn rod_wall_contact(
     });
     let mut caps = [None, None];
     for (i, cap) in caps.iter_mut().enumerate() {
-        let outward = if i == 0 { -rod.axis } else { rod.axis };
-        // The cap's deepest point is on the hemisphere only if the cap faces the wall; with
-        // no cylinder (L = 0) the two caps are one sphere, counted once.
-        if (h > 0.0 && outward.dot(normal) > 0.0) || (h == 0.0 && i == 1) {
-            continue;
+        if h == 0.0 && i == 1 {
+            break; // no cylinder (L = 0): the two caps are one sphere, counted once
         }
-        // The cap carries what the generator does not; with no cylinder (L = 0), everything.
-        let carried = if h > 0.0 { gen[i].max(0.0) } else { 0.0 };
-        let excess = (r - z[i]) - carried;
-        if excess > 0.0 && r - z[i] > 0.0 {
+        let outward = if i == 0 { -rod.axis } else { rod.axis };
+        // The end's deepest point: on the hemisphere if the cap faces the wall, else the rim,
+        // where the generator ends (so the depth is continuous as the cap turns away).
+        let depth = if h == 0.0 || outward.dot(normal) <= 0.0 {
+            r - z[i]
+        } else {
+            gen[i]
+        };
+        if depth > 0.0 {
             let end = rod.point(if i == 0 { -h } else { h });
+            let deepest = if h == 0.0 || outward.dot(normal) <= 0.0 {
+                end - normal * r
+            } else {
+                end + down * r
+            };
             *cap = Some(WallCap {
-                overlap: excess,
-                point: end - normal * (r - 0.5 * (r - z[i])),
+                overlap: depth,
+                point: deepest + normal * (0.5 * depth),
             });
         }
     }
@@ -387,19 +395,23 @@ mod tests {
     }
 
     #[test]
-    fn flat_rod_on_wall_is_all_line_and_tilted_is_all_cap() {
+    fn flat_rod_on_wall_is_line_and_ends_tilted_is_one_cap() {
         let n = Vector::Z;
         let flat = rod(Vector::new(0.0, 0.0, 0.002 - 1e-6), Vector::X);
         let c = rod_wall_contact(&flat, Vector::ZERO, n).unwrap();
         let line = c.line.unwrap();
         assert!((line.profile.integral / 0.1 - 1e-6).abs() < 1e-18);
-        assert!(c.caps.iter().all(Option::is_none));
+        // both ends' deepest points, as deep as the generator
+        assert!(c
+            .caps
+            .iter()
+            .all(|c| c.is_some_and(|c| (c.overlap - 1e-6).abs() < 1e-15)));
         // tilted 10°, lower end 1 µm deep
         let t = 10f64.to_radians();
         let axis = Vector::new(t.cos(), 0.0, t.sin());
         let center = Vector::new(0.0, 0.0, 0.002 - 1e-6 + 0.05 * t.sin());
         let c = rod_wall_contact(&rod(center, axis), Vector::ZERO, n).unwrap();
-        assert!(c.line.is_none());
+        assert!(c.line.is_none() && c.caps[1].is_none());
         let cap = c.caps[0].unwrap();
         assert!((cap.overlap - 1e-6).abs() < 1e-15);
         assert!((cap.point.z + 0.5e-6).abs() < 1e-12);

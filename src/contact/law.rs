@@ -453,7 +453,10 @@ pub fn rod_wall_forces(
     let mut spots: [Option<Spot>; 4] = [None, None, None, None];
     let (mut line_elastic_force, mut cap_elastic_force) = (0.0, 0.0f64);
     let (mut overlap, mut contact_length, mut energy) = (0.0f64, 0.0, 0.0);
-    if let Some(line) = c.line {
+    // Elastic forces first: the parts of one contact share the body's mass in proportion to
+    // them, so that their dashpots together damp the body as one contact would (each part
+    // calibrated with the whole mass would over-damp a rod lying on its line and its ends).
+    let line = c.line.and_then(|line| {
         let (elastic, k_line) = line_elastic(
             settings.line_law,
             length,
@@ -462,28 +465,35 @@ pub fn rod_wall_forces(
             line.profile.integral,
             line.profile.loaded_length,
         );
-        if k_line > 0.0 {
-            line_elastic_force = elastic;
-            overlap = line.max_overlap;
-            contact_length = line.profile.loaded_length;
-            energy += 0.5 * elastic * line.profile.integral_sq / line.profile.integral;
-            let (s1, s2) = line_spots(
-                line.point,
-                rod.axis,
-                normal,
-                line.profile.loaded_length,
-                elastic,
-                linear_damping_coefficient(m, k_line, pair.damping_ratio),
-                line.profile.integral / line.profile.loaded_length,
-            );
-            spots[0] = Some(s1);
-            spots[1] = Some(s2);
-        }
-    }
+        (k_line > 0.0).then_some((line, elastic, k_line))
+    });
     let k_cap = cap_wall_stiffness(rod.radius, pair.e_star);
+    let cap_elastic = c
+        .caps
+        .map(|cap| cap.map_or(0.0, |cap| k_cap * cap.overlap * cap.overlap.sqrt()));
+    let total = line.map_or(0.0, |l| l.1) + cap_elastic[0] + cap_elastic[1];
+    let share = |f: f64| if total > 0.0 { f / total } else { 0.0 };
+    if let Some((line, elastic, k_line)) = line {
+        line_elastic_force = elastic;
+        overlap = line.max_overlap;
+        contact_length = line.profile.loaded_length;
+        energy += 0.5 * elastic * line.profile.integral_sq / line.profile.integral;
+        let (s1, s2) = line_spots(
+            line.point,
+            rod.axis,
+            normal,
+            line.profile.loaded_length,
+            elastic,
+            linear_damping_coefficient(m * share(elastic), k_line, pair.damping_ratio),
+            line.profile.integral / line.profile.loaded_length,
+        );
+        spots[0] = Some(s1);
+        spots[1] = Some(s2);
+    }
     for (i, cap) in c.caps.iter().enumerate() {
         if let Some(cap) = cap {
-            let spot = hertz_spot(cap.point, normal, k_cap, cap.overlap, m, pair.alpha);
+            let mass = m * share(cap_elastic[i]);
+            let spot = hertz_spot(cap.point, normal, k_cap, cap.overlap, mass, pair.alpha);
             cap_elastic_force = cap_elastic_force.max(spot.elastic);
             overlap = overlap.max(cap.overlap);
             energy += 0.4 * spot.elastic * cap.overlap;

@@ -1,0 +1,208 @@
+//! Case 5: one brass rod on the paper's 30° ABS chute: sliding (axis along the slope),
+//! rolling (axis across it) and held by friction above tan 30°.
+
+use super::theory::{self, ABS, BRASS};
+use super::{num, series, CaseReport, Check, Ctx, Row};
+use rapier_rods::prelude::*;
+
+/// The slope (rad).
+pub const SLOPE: f64 = 30.0 * std::f64::consts::PI / 180.0;
+/// Gravity (m/s²).
+pub const G: f64 = 9.81;
+
+/// How the rod lies.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Lie {
+    /// Axis along the slope (x): slides.
+    Along,
+    /// Axis across the slope (y): rolls.
+    Across,
+}
+
+/// The analytic acceleration down the slope (m/s²).
+pub fn analytic_acceleration(lie: Lie, mu: f64) -> f64 {
+    let (s, c) = (SLOPE.sin(), SLOPE.cos());
+    match lie {
+        Lie::Along => (G * (s - mu * c)).max(0.0),
+        Lie::Across => {
+            let m = theory::rod_mass(theory::R, theory::L, BRASS.rho);
+            let iz = theory::rod_inertia(theory::R, theory::L, BRASS.rho).1;
+            G * s / (1.0 + iz / (m * theory::R * theory::R))
+        }
+    }
+}
+
+/// A rod on the chute, at the static overlap of the line law, at rest.
+pub fn world(lie: Lie, mu: f64, stock: bool) -> (RodWorld, RodHandle) {
+    let mut materials = MaterialSet::paper();
+    materials
+        .set_default_pair(PairProperties {
+            friction: mu,
+            restitution: 0.6,
+        })
+        .unwrap();
+    let brass = materials.id("brass").unwrap();
+    let abs = materials.id("abs").unwrap();
+    let mut w = RodWorld::new(materials);
+    w.set_gravity(Vector::new(G * SLOPE.sin(), 0.0, -G * SLOPE.cos()));
+    w.insert_wall(WallBuilder::plane(Vector::ZERO, Vector::Z, abs))
+        .unwrap();
+    let m = theory::rod_mass(theory::R, theory::L, BRASS.rho);
+    let k = theory::eq4_k(
+        theory::L,
+        theory::R,
+        theory::compliance(BRASS) + theory::compliance(ABS),
+        theory::MAX_LINE_LOAD,
+    )
+    .0;
+    let z0 = if stock {
+        theory::R
+    } else {
+        theory::R - m * G * SLOPE.cos() / k
+    };
+    let axis = match lie {
+        Lie::Along => Vector::X,
+        Lie::Across => Vector::Y,
+    };
+    let rod = w
+        .insert_rod(
+            RodBuilder::new(theory::R, theory::L, brass)
+                .axis(axis)
+                .translation(Vector::new(0.0, 0.0, z0)),
+        )
+        .unwrap();
+    if stock {
+        w.use_stock_contacts();
+    } else {
+        w.use_auto_time_step().unwrap();
+    }
+    (w, rod)
+}
+
+/// Runs for `duration` s: samples of (t, x) every `every` s, and the final x, v_x, ω_y.
+pub fn slide(
+    lie: Lie,
+    mu: f64,
+    duration: f64,
+    stock: bool,
+) -> (Vec<(f64, f64)>, f64, f64, f64, f64) {
+    let (mut w, rod) = world(lie, mu, stock);
+    let every = duration / 100.0;
+    let mut pts = vec![(0.0, 0.0)];
+    let mut next = every;
+    while w.time() < duration - 1e-12 {
+        w.step();
+        if w.time() >= next - 1e-12 {
+            pts.push((w.time(), w.rod_body(rod).translation().x));
+            next += every;
+        }
+    }
+    let rb = w.rod_body(rod);
+    (
+        pts,
+        rb.translation().x,
+        rb.linvel().x,
+        rb.angvel().y,
+        w.time_step(),
+    )
+}
+
+/// Runs the case.
+pub fn run(ctx: &Ctx) -> CaseReport {
+    let mut rep = CaseReport::new(
+        "incline",
+        "One brass rod on the 30° ABS chute: sliding, rolling, held by friction",
+    );
+    let t_end = if ctx.fast { 0.05 } else { 0.2 };
+    let mut plot = Vec::new();
+    // sliding
+    let (pts, x, _, _, dt) = slide(Lie::Along, 0.3, t_end, false);
+    let a = analytic_acceleration(Lie::Along, 0.3);
+    rep.push(
+        Row::new(
+            format!("sliding (axis along the slope, μ = 0.3): x at t = {t_end} s (m)"),
+            x,
+            0.5 * a * t_end * t_end,
+            Check::Rel(0.02),
+        )
+        .src("½ g (sin θ - μ cos θ) t²"),
+    );
+    plot.push(series("sliding, model", 0, false, pts.clone()));
+    plot.push(series(
+        "sliding, ½ g (sin θ - μ cos θ) t²",
+        2,
+        true,
+        pts.iter().map(|&(t, _)| (t, 0.5 * a * t * t)).collect(),
+    ));
+    // rolling
+    let (pts, x, vx, wy, _) = slide(Lie::Across, 0.3, t_end, false);
+    let a = analytic_acceleration(Lie::Across, 0.3);
+    rep.push(
+        Row::new(
+            format!("rolling (axis across the slope, μ = 0.3): x at t = {t_end} s (m)"),
+            x,
+            0.5 * a * t_end * t_end,
+            Check::Rel(0.02),
+        )
+        .src("a = g sin θ / (1 + I_axis/(m r²))"),
+    );
+    rep.push(
+        Row::new(
+            format!("rolling: ω r at t = {t_end} s vs v (m/s), no slip"),
+            wy * theory::R,
+            vx,
+            Check::Rel(0.01),
+        )
+        .src("rolling without slip"),
+    );
+    let m = theory::rod_mass(theory::R, theory::L, BRASS.rho);
+    let iz = theory::rod_inertia(theory::R, theory::L, BRASS.rho).1;
+    rep.push(
+        Row::new(
+            "rolling without slip needs μ ≥ tan θ / (1 + m r²/I_axis): μ",
+            0.3,
+            SLOPE.tan() / (1.0 + m * theory::R * theory::R / iz),
+            Check::AtLeast,
+        )
+        .src("rigid cylinder on a slope"),
+    );
+    plot.push(series("rolling, model", 1, false, pts.clone()));
+    plot.push(series(
+        "rolling, g sin θ/(1 + I/(m r²)) t²/2",
+        3,
+        true,
+        pts.iter().map(|&(t, _)| (t, 0.5 * a * t * t)).collect(),
+    ));
+    // held
+    let (pts, x, _, _, _) = slide(Lie::Along, 0.7, t_end, false);
+    let creep = G * SLOPE.sin() * dt;
+    rep.push(
+        Row::new(
+            format!("held (μ = 0.7 > tan 30°): |x| at t = {t_end} s (m)"),
+            x.abs(),
+            creep * t_end,
+            Check::AtMost,
+        )
+        .src("creep ≤ g sin θ Δt per second (model's zero-slip friction)"),
+    );
+    plot.push(series("held, μ = 0.7, model", 4, false, pts));
+    rep.notes.push(format!(
+        "Brass rod r = {} mm, L = {} mm on ABS; gravity 9.81 (sin 30°, 0, -cos 30°) m/s², wall z = 0; \
+         the rod starts at rest at the static overlap of the line law; step Δt = {} s (automatic). \
+         Analytic accelerations: sliding {} m/s², rolling {} m/s² (I_axis/(m r²) = {}).",
+        num(theory::R * 1e3),
+        num(theory::L * 1e3),
+        num(dt),
+        num(analytic_acceleration(Lie::Along, 0.3)),
+        num(analytic_acceleration(Lie::Across, 0.3)),
+        num(iz / (m * theory::R * theory::R))
+    ));
+    rep.plot(
+        ctx,
+        "incline.png",
+        "A brass rod on the 30° ABS chute: distance down the slope against time, model (solid) and analytic (dashed).",
+        ("One rod on the 30° chute", "time t (s)", "distance down the slope x (m)"),
+        &plot,
+    );
+    rep
+}
