@@ -292,6 +292,37 @@ fn oblique_wall(m: Mat, b: Ball, e: f64, mu: f64) -> (Planar, Planar) {
     (planar_of(o.after[0].0, o.after[0].1), exp)
 }
 
+/// Oblique impact of two alumina spheres, measured and by rigid-body theory:
+/// (measured after for each, expected after for each, contact steps in a wrong pattern).
+fn oblique_pair(
+    b1: Ball,
+    b2: Ball,
+    e: f64,
+    mu: f64,
+) -> ((Planar, Planar), (Planar, Planar), usize) {
+    let o = collide(&Spec {
+        m: ALUMINA,
+        b1,
+        b2: Some(b2),
+        e,
+        mu,
+        step_factor: 1.0,
+    });
+    let expected = theory::oblique_impact(
+        b1.impact_body(ALUMINA),
+        b1.planar(),
+        b2.impact_body(ALUMINA),
+        b2.planar(),
+        e,
+        mu,
+    );
+    let measured = (
+        planar_of(o.after[0].0, o.after[0].1),
+        planar_of(o.after[1].0, o.after[1].1),
+    );
+    (measured, expected, o.wrong_pattern)
+}
+
 /// Runs the case.
 pub fn run(ctx: &Ctx) -> CaseReport {
     let mut rep = CaseReport::new(
@@ -707,28 +738,9 @@ pub fn run(ctx: &Ctx) -> CaseReport {
         for (sense, w2) in [("counter-rotating", -w0), ("co-rotating", w0)] {
             let b1 = Ball::sphere(r6, -z * vn6, Vector::new(0.0, w0, 0.0));
             let b2 = Ball::sphere(r6, z * vn6, Vector::new(0.0, w2, 0.0));
-            let o = collide(&Spec {
-                m: ALUMINA,
-                b1,
-                b2: Some(b2),
-                e: e6,
-                mu: mu6,
-                step_factor: 1.0,
-            });
-            wrong_total += o.wrong_pattern;
-            let (e1, e2) = theory::oblique_impact(
-                b1.impact_body(ALUMINA),
-                b1.planar(),
-                b2.impact_body(ALUMINA),
-                b2.planar(),
-                e6,
-                mu6,
-            );
+            let ((g1, g2), (e1, e2), wrong) = oblique_pair(b1, b2, e6, mu6);
+            wrong_total += wrong;
             let scale = (w0 * r6).max(vn6);
-            let (g1, g2) = (
-                planar_of(o.after[0].0, o.after[0].1),
-                planar_of(o.after[1].0, o.after[1].1),
-            );
             for (q, got, exp) in [
                 ("sphere 1 v_t' (m/s)", g1.vt, e1.vt),
                 ("sphere 1 r ω' (m/s)", g1.w * r6, e1.w * r6),
@@ -768,28 +780,9 @@ pub fn run(ctx: &Ctx) -> CaseReport {
         let u0 = vn6 * tn;
         let b1 = Ball::sphere(r6, -z * vn6, Vector::new(0.0, -u0 / r6, 0.0));
         let b2 = Ball::sphere(2.0 * r6, Vector::ZERO, Vector::ZERO);
-        let o = collide(&Spec {
-            m: ALUMINA,
-            b1,
-            b2: Some(b2),
-            e: e6,
-            mu: mu6,
-            step_factor: 1.0,
-        });
-        wrong_total += o.wrong_pattern;
-        let (e1, e2) = theory::oblique_impact(
-            b1.impact_body(ALUMINA),
-            b1.planar(),
-            b2.impact_body(ALUMINA),
-            b2.planar(),
-            e6,
-            mu6,
-        );
+        let ((g1, g2), (e1, e2), wrong) = oblique_pair(b1, b2, e6, mu6);
+        wrong_total += wrong;
         let scale = u0.max(vn6);
-        let (g1, g2) = (
-            planar_of(o.after[0].0, o.after[0].1),
-            planar_of(o.after[1].0, o.after[1].1),
-        );
         for (q, got, exp) in [
             ("small sphere v_t' (m/s)", g1.vt, e1.vt),
             ("small sphere r1 ω' (m/s)", g1.w * r6, e1.w * r6),
