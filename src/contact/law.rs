@@ -155,8 +155,11 @@ struct Spot {
     elastic: f64,
     /// `c` of eq 5 (N s/m) for a linear spot, or `α sqrt(m k) δ^(1/4)` of eq 8 for Hertz.
     damping: f64,
-    /// The overlap (m) of a linear spot, for the onset correction; 0 for Hertz spots.
-    linear_overlap: f64,
+    /// The spot's overlap (m), for the onset correction.
+    overlap: f64,
+    /// The damping impulse since the onset per unit `damping × overlap`: 1 for the linear
+    /// dashpot (`∫ c δ̇ dt = c δ`), 4/5 for Tsuji's (`∫ c₀ δ^(1/4) δ̇ dt = (4/5) c₀ δ^(5/4)`).
+    onset_share: f64,
 }
 
 /// Normal and friction force of one spot on body 1; `None` if nothing pushes.
@@ -175,18 +178,15 @@ fn spot_force(
     let rate_now =
         -(b1.velocity_now_at(spot.point) - b2.velocity_now_at(spot.point)).dot(spot.normal);
     let mut damping_force = spot.damping * rate_now;
-    {
-        // Onset correction. The dashpot force jumps to c δ̇ when the contact begins, inside a
-        // step. The force at t_n stands for [t_n - Δt/2, t_n + Δt/2], while the exact
-        // damping impulse since the onset is ∫ c δ̇ dt = c δ_n: a contact that began during
-        // the last step (δ < δ̇ Δt) gets the difference, c (δ_n - δ̇ Δt/2).
-        if spot.linear_overlap > 0.0
-            && rate_now > 0.0
-            && spot.linear_overlap < rate_now * settings.dt
-        {
-            damping_force +=
-                spot.damping * (spot.linear_overlap - 0.5 * rate_now * settings.dt) / settings.dt;
-        }
+    // Onset correction. The dashpot force rises steeply when the contact begins, inside a
+    // step (it jumps to c δ̇ for eq 5, and grows as δ^(1/4) for eq 8). The force at t_n stands
+    // for [t_n - Δt/2, t_n + Δt/2], while the exact damping impulse since the onset is
+    // `onset_share × damping × δ_n`: a contact that began during the last step (δ < δ̇ Δt)
+    // gets the difference. Without it the linear rebound is off by up to c v Δt / (m v e).
+    if spot.overlap > 0.0 && rate_now > 0.0 && spot.overlap < rate_now * settings.dt {
+        damping_force += spot.damping
+            * (spot.onset_share * spot.overlap - 0.5 * rate_now * settings.dt)
+            / settings.dt;
     }
     let mut fn_ = spot.elastic + damping_force;
     if pair.end == ContactEnd::NonTensile {
@@ -214,7 +214,8 @@ fn hertz_spot(point: Vector, normal: Vector, k: f64, delta: f64, m: f64, alpha: 
         normal,
         elastic: k * delta * delta.sqrt(),
         damping: alpha * (m * k).sqrt() * delta.sqrt().sqrt(),
-        linear_overlap: 0.0,
+        overlap: delta,
+        onset_share: 0.8,
     }
 }
 
@@ -426,7 +427,8 @@ fn line_spots(
         normal,
         elastic: 0.5 * elastic,
         damping: 0.5 * damping,
-        linear_overlap: mean_overlap,
+        overlap: mean_overlap,
+        onset_share: 1.0,
     };
     (spot(center - offset), spot(center + offset))
 }
