@@ -224,8 +224,3 @@ pub fn pattern_laws(
     }
     laws
 }
-
-/// The step for the shortest contact duration `shortest` (s) at `fraction` of it.
-pub fn step_for(shortest: f64, fraction: f64) -> f64 {
-    shortest * fraction
-}
