@@ -92,6 +92,9 @@ impl Kinematics {
 
     /// `1/m + (r × u)·I⁻¹(r × u)`: inverse effective mass at `p` along unit `u`.
     pub fn inv_effective_mass(&self, p: Vector, u: Vector) -> f64 {
+        if self.inv_mass == 0.0 {
+            return 0.0; // an immovable body (its inverse inertia is zero too)
+        }
         let ru = (p - self.com).cross(u);
         self.inv_mass + ru.dot(self.inv_inertia * ru)
     }
