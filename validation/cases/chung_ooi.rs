@@ -9,7 +9,7 @@
 //! & Fawcett curves the benchmark paper shows.
 
 use super::theory::{self, contact_velocity_1, ImpactBody, Mat, Planar};
-use super::{num, parabolic_peak, series, zero_crossing, CaseReport, Check, Ctx, Row};
+use super::{num, series, CaseReport, Check, Ctx, ImpactTrace, Row};
 use rapier_rods::output::Series;
 use rapier_rods::prelude::*;
 
@@ -169,11 +169,8 @@ pub fn collide(spec: &Spec) -> Outcome {
     } else {
         ContactPattern::CapWall
     };
-    let (mut t_in, mut t_out) = (f64::NAN, f64::NAN);
-    let mut last = (0.0, overlap(&world));
-    let (mut overlaps, mut forces, mut samples) = (Vec::new(), Vec::new(), vec![(0.0, 0.0)]);
+    let mut trace = ImpactTrace::new(dt, 0.0, overlap(&world));
     let mut wrong = 0;
-    let mut touched = false;
     for _ in 0..5_000_000 {
         world.step();
         let (t, d) = (world.time(), overlap(&world));
@@ -183,26 +180,13 @@ pub fn collide(spec: &Spec) -> Outcome {
             .iter()
             .filter(|c| c.pattern() != intended)
             .count();
-        samples.push((t - dt, f));
-        if d > 0.0 || last.1 > 0.0 {
-            overlaps.push(d.max(0.0));
-            forces.push(f);
-        }
-        if last.1 <= 0.0 && d > 0.0 {
-            t_in = zero_crossing(last.0, last.1, t, d);
-            touched = true;
-        }
-        if touched && last.1 > 0.0 && d <= 0.0 {
-            t_out = zero_crossing(last.0, last.1, t, d);
-        }
-        if touched && world.contacts().is_empty() && d < 0.0 {
+        if trace.record(t, d, f, world.contacts().is_empty()) {
             break;
         }
-        last = (t, d);
     }
     for _ in 0..3 {
         world.step();
-        samples.push((world.time() - dt, 0.0));
+        trace.record_after(world.time());
     }
     let state = |h: Option<RodHandle>| {
         h.map_or((Vector::ZERO, Vector::ZERO), |h| {
@@ -212,10 +196,10 @@ pub fn collide(spec: &Spec) -> Outcome {
     };
     Outcome {
         after: [state(Some(h1)), state(h2)],
-        duration: t_out - t_in,
-        peak_overlap: parabolic_peak(&overlaps),
-        peak_force: parabolic_peak(&forces),
-        force: samples,
+        duration: trace.duration(),
+        peak_overlap: trace.peak_overlap(),
+        peak_force: trace.peak_force(),
+        force: trace.samples,
         wrong_pattern: wrong,
     }
 }
@@ -230,6 +214,38 @@ fn hertz_k(m: Mat, r1: f64, r2: f64) -> f64 {
         r1
     };
     4.0 / 3.0 * es * rs.sqrt()
+}
+
+/// The measured force-time curve of an impact and Hertz's (effective mass `m_star`, constant
+/// `k`, approach speed `v`), in µs and kN; the Hertz curve starts where the gap `gap` (m) has
+/// closed at speed `v`.
+fn force_series(
+    name: &str,
+    i: usize,
+    o: &Outcome,
+    m_star: f64,
+    k: f64,
+    v: f64,
+    gap: f64,
+) -> [Series; 2] {
+    let onset = gap / v;
+    [
+        series(
+            &format!("{name}, model"),
+            i,
+            false,
+            o.force.iter().map(|&(t, f)| (t * 1e6, f * 1e-3)).collect(),
+        ),
+        series(
+            &format!("{name}, Hertz"),
+            i + 2,
+            true,
+            theory::hertz_force_curve(m_star, k, v)
+                .into_iter()
+                .map(|(t, f)| ((t + onset) * 1e6, f * 1e-3))
+                .collect(),
+        ),
+    ]
 }
 
 /// Rows of a normal elastic impact against Hertz theory.
@@ -359,22 +375,7 @@ pub fn run(ctx: &Ctx) -> CaseReport {
         );
         let m1 = spec.b1.mass(*m);
         let k = hertz_k(*m, 0.010, 0.010);
-        t1_series.push(series(
-            &format!("{name}, model"),
-            i,
-            false,
-            o.force.iter().map(|&(t, f)| (t * 1e6, f * 1e-3)).collect(),
-        ));
-        let onset = 1e-6 / 20.0;
-        t1_series.push(series(
-            &format!("{name}, Hertz"),
-            i + 2,
-            true,
-            theory::hertz_force_curve(0.5 * m1, k, 20.0)
-                .into_iter()
-                .map(|(t, f)| ((t + onset) * 1e6, f * 1e-3))
-                .collect(),
-        ));
+        t1_series.extend(force_series(name, i, &o, 0.5 * m1, k, 20.0, 1e-6));
     }
     rep.plot(
         ctx,
@@ -409,22 +410,7 @@ pub fn run(ctx: &Ctx) -> CaseReport {
             &o,
         );
         let k = hertz_k(*m, 0.10, f64::INFINITY);
-        t2_series.push(series(
-            &format!("{name}, model"),
-            i,
-            false,
-            o.force.iter().map(|&(t, f)| (t * 1e6, f * 1e-3)).collect(),
-        ));
-        let onset = 1e-6 / 0.2;
-        t2_series.push(series(
-            &format!("{name}, Hertz"),
-            i + 2,
-            true,
-            theory::hertz_force_curve(spec.b1.mass(*m), k, 0.2)
-                .into_iter()
-                .map(|(t, f)| ((t + onset) * 1e6, f * 1e-3))
-                .collect(),
-        ));
+        t2_series.extend(force_series(name, i, &o, spec.b1.mass(*m), k, 0.2, 1e-6));
     }
     rep.plot(
         ctx,

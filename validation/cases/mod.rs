@@ -420,6 +420,77 @@ pub fn zero_crossing(t0: f64, y0: f64, t1: f64, y1: f64) -> f64 {
     t0 + (t1 - t0) * (0.0 - y0) / (y1 - y0)
 }
 
+/// The trace of one impact, step by step: the sampled force (for plots), the overlap and force
+/// while in contact (for their peaks), and the entry and exit times (overlap zero crossings).
+pub struct ImpactTrace {
+    dt: f64,
+    last: (f64, f64),
+    touched: bool,
+    t_in: f64,
+    t_out: f64,
+    overlaps: Vec<f64>,
+    forces: Vec<f64>,
+    /// `(time, total normal force)` per step, starting from `(0, 0)`.
+    pub samples: Vec<(f64, f64)>,
+}
+
+impl ImpactTrace {
+    /// A trace for steps of `dt` (s) starting at time `t0` with overlap `d0` (m).
+    pub fn new(dt: f64, t0: f64, d0: f64) -> Self {
+        ImpactTrace {
+            dt,
+            last: (t0, d0),
+            touched: false,
+            t_in: f64::NAN,
+            t_out: f64::NAN,
+            overlaps: Vec::new(),
+            forces: Vec::new(),
+            samples: vec![(0.0, 0.0)],
+        }
+    }
+
+    /// Records the step that ended at `t` with overlap `d` and total normal force `f`;
+    /// returns true once the bodies are apart again and no contact is left.
+    pub fn record(&mut self, t: f64, d: f64, f: f64, no_contact: bool) -> bool {
+        let last = self.last;
+        // the forces of this step were computed from the positions at its start
+        self.samples.push((t - self.dt, f));
+        if d > 0.0 || last.1 > 0.0 {
+            self.overlaps.push(d.max(0.0));
+            self.forces.push(f);
+        }
+        if last.1 <= 0.0 && d > 0.0 {
+            self.t_in = zero_crossing(last.0, last.1, t, d);
+            self.touched = true;
+        }
+        if self.touched && last.1 > 0.0 && d <= 0.0 {
+            self.t_out = zero_crossing(last.0, last.1, t, d);
+        }
+        self.last = (t, d);
+        self.touched && no_contact && d < 0.0
+    }
+
+    /// A step after the contact, force zero, for the plot's tail.
+    pub fn record_after(&mut self, t: f64) {
+        self.samples.push((t - self.dt, 0.0));
+    }
+
+    /// Contact duration (s), from the overlap's zero crossings.
+    pub fn duration(&self) -> f64 {
+        self.t_out - self.t_in
+    }
+
+    /// Peak overlap (m), parabola through the largest sample.
+    pub fn peak_overlap(&self) -> f64 {
+        parabolic_peak(&self.overlaps)
+    }
+
+    /// Peak normal force (N), parabola through the largest sample.
+    pub fn peak_force(&self) -> f64 {
+        parabolic_peak(&self.forces)
+    }
+}
+
 /// Every case, in the report's order: (name, function).
 pub type CaseFn = fn(&Ctx) -> CaseReport;
 

@@ -4,7 +4,7 @@
 //! paper) and the effective mass. Every impact is along a line through both centres of mass.
 
 use super::theory::{self, ABS, BRASS};
-use super::{num, parabolic_peak, series, zero_crossing, CaseReport, Check, Ctx, Row};
+use super::{num, series, CaseReport, Check, Ctx, ImpactTrace, Row};
 use rapier_rods::prelude::*;
 
 /// The six patterns, as set up here.
@@ -243,13 +243,8 @@ pub fn impact(setup: Setup, v: f64, e: f64) -> Outcome {
     let mut s = Impact::new(setup, v, e, 0.0);
     let dt = s.world.time_step();
     let v0 = s.approach();
-    let (mut t_in, mut t_out) = (f64::NAN, f64::NAN);
-    let mut overlaps = Vec::new();
-    let mut forces = Vec::new();
-    let mut samples = vec![(0.0, 0.0)];
+    let mut trace = ImpactTrace::new(dt, s.world.time(), s.overlap());
     let (mut wrong, mut steps) = (0, 0);
-    let mut last = (s.world.time(), s.overlap());
-    let mut touched = false;
     let (mut f_best, mut k_seen, mut overlap_seen) = (0.0f64, f64::NAN, f64::NAN);
     for _ in 0..5_000_000 {
         s.world.step();
@@ -278,35 +273,21 @@ pub fn impact(setup: Setup, v: f64, e: f64) -> Outcome {
                 .filter(|c| c.pattern() != setup.pattern())
                 .count();
         }
-        // the forces of this step were computed from the positions at its start
-        samples.push((t - dt, f));
-        if d > 0.0 || last.1 > 0.0 {
-            overlaps.push(d.max(0.0));
-            forces.push(f);
-        }
-        if last.1 <= 0.0 && d > 0.0 {
-            t_in = zero_crossing(last.0, last.1, t, d);
-            touched = true;
-        }
-        if touched && last.1 > 0.0 && d <= 0.0 {
-            t_out = zero_crossing(last.0, last.1, t, d);
-        }
-        if touched && s.world.contacts().is_empty() && d < 0.0 {
+        if trace.record(t, d, f, s.world.contacts().is_empty()) {
             break;
         }
-        last = (t, d);
     }
     // a few samples after the end, for the plot
     for _ in 0..5 {
         s.world.step();
-        samples.push((s.world.time() - dt, 0.0));
+        trace.record_after(s.world.time());
     }
     Outcome {
         ratio: -s.approach() / v0,
-        duration: t_out - t_in,
-        peak_overlap: parabolic_peak(&overlaps),
-        peak_force: parabolic_peak(&forces),
-        force: samples,
+        duration: trace.duration(),
+        peak_overlap: trace.peak_overlap(),
+        peak_force: trace.peak_force(),
+        force: trace.samples,
         wrong_pattern: wrong,
         k_seen,
         overlap_seen,
