@@ -48,10 +48,7 @@ fn layout(n: usize) -> (f64, Vec<(Vector, Vector, Vector)>) {
 fn dem_scene(n: usize) -> RodWorld {
     let mut materials = MaterialSet::paper();
     materials
-        .set_default_pair(PairProperties {
-            friction: 0.3,
-            restitution: 0.9,
-        })
+        .set_default_pair(PairProperties::new(0.3, 0.9))
         .unwrap();
     let (acrylic, abs) = (
         materials.id("acrylic").unwrap(),
@@ -85,10 +82,7 @@ fn dem_scene(n: usize) -> RodWorld {
 fn bed_scene(n: usize) -> RodWorld {
     let mut materials = MaterialSet::paper();
     materials
-        .set_default_pair(PairProperties {
-            friction: 0.3,
-            restitution: 0.6,
-        })
+        .set_default_pair(PairProperties::new(0.3, 0.6))
         .unwrap();
     let (acrylic, abs) = (
         materials.id("acrylic").unwrap(),

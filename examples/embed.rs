@@ -46,7 +46,7 @@ fn main() -> Result<(), DemError> {
         dem.materials().id("brass").unwrap(),
         dem.materials().id("abs").unwrap(),
     );
-    dem.register_wall(floor_collider, &bodies, &colliders, abs)?; // the floor is ABS to the rods
+    dem.register_wall(floor_collider, &bodies, &mut colliders, abs)?; // the floor is ABS to the rods
     for i in 0..4 {
         let rod = RodBuilder::new(1.98e-3, 117.04e-3, brass)
             .axis(Vector::X)

@@ -51,12 +51,14 @@ pub mod contact;
 mod error;
 mod hooks;
 mod material;
+pub mod neighbors;
 pub mod output;
 mod pipeline;
 mod registry;
 mod rod;
 pub mod run;
 pub mod scene;
+mod serde_vec;
 pub mod timestep;
 mod wall;
 mod world;
@@ -64,7 +66,10 @@ mod world;
 pub use error::DemError;
 pub use hooks::{DemHooks, StockHooks};
 pub use material::{Material, MaterialId, MaterialSet, PairProperties};
-pub use pipeline::{ContactRecord, DemPipeline, DemSettings, RodHandle, WallHandle};
+pub use pipeline::{
+    CandidateSource, ContactOther, ContactRecord, DemPipeline, DemSettings, RodHandle, WallHandle,
+    DEM_GROUP,
+};
 pub use rod::{RodBuilder, RodShape};
 pub use timestep::PatternLaw;
 pub use wall::{WallBuilder, WallShape};
@@ -74,9 +79,9 @@ pub use world::{ContactModel, PairLaws, RodWorld, TimeStepReport, STOCK_TIME_STE
 pub mod prelude {
     pub use crate::contact::{ContactEnd, ContactPattern, LineLaw};
     pub use crate::{
-        ContactModel, ContactRecord, DemError, DemHooks, DemPipeline, DemSettings, Material,
-        MaterialId, MaterialSet, PairProperties, RodBuilder, RodHandle, RodShape, RodWorld,
-        WallBuilder, WallHandle,
+        CandidateSource, ContactModel, ContactRecord, DemError, DemHooks, DemPipeline, DemSettings,
+        Material, MaterialId, MaterialSet, PairProperties, RodBuilder, RodHandle, RodShape,
+        RodWorld, WallBuilder, WallHandle,
     };
     pub use rapier3d_f64::prelude::*;
 }

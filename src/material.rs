@@ -1,9 +1,12 @@
 //! Materials (Table 1) and the per-pair contact properties that Table 1 does not give:
 //! friction and restitution.
 
-use crate::contact::damping::{hertz_damping_alpha, linear_damping_ratio, ContactEnd};
+use crate::contact::damping::{
+    eq6_damping_ratio, hertz_damping_alpha, linear_damping_ratio, ContactEnd,
+};
+use crate::contact::rolling::DEFAULT_ROLLING_DAMPING;
 use crate::contact::stiffness::effective_modulus;
-use crate::contact::PairConstants;
+use crate::contact::{PairConstants, TangentialModel};
 use crate::error::DemError;
 use serde::{Deserialize, Serialize};
 use std::collections::HashMap;
@@ -95,36 +98,58 @@ impl Material {
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
 pub struct MaterialId(pub usize);
 
-/// Friction and restitution of one pair of materials.
+/// The contact properties of one pair of materials that Table 1 does not give: friction,
+/// restitution, the tangential law and rolling resistance.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct PairProperties {
     /// Coulomb coefficient μ of eq 7, >= 0.
     pub friction: f64,
     /// Coefficient of restitution e, in (0, 1].
     pub restitution: f64,
+    /// The tangential law: the paper's Coulomb (eq 7) or a Mindlin spring capped by Coulomb.
+    pub tangential: TangentialModel,
+    /// Rolling friction coefficient μ_r about the rod's axis (Ai et al. 2011), >= 0; 0: none.
+    pub rolling_friction: f64,
+    /// Dashpot ratio η* of the rolling spring, in [0, 1].
+    pub rolling_damping: f64,
 }
 
 impl Default for PairProperties {
-    /// μ = 0.3, e = 0.6. Not from the paper, which gives neither: mid-range values for dry
-    /// polymer and brass on polymer (μ 0.2-0.5, e 0.4-0.8 at low speed; e.g. the
-    /// acrylic/ABS ranges tabulated by Marigo & Stitt 2015, the paper's ref 4). Calibrate
-    /// for real work.
+    /// μ = 0.3, e = 0.6, Mindlin tangential spring, no rolling resistance. Not from the paper,
+    /// which gives neither μ nor e: mid-range values for dry polymer and brass on polymer
+    /// (μ 0.2-0.5, e 0.4-0.8 at low speed; e.g. the acrylic/ABS ranges tabulated by Marigo &
+    /// Stitt 2015, the paper's ref 4). Calibrate for real work. The Mindlin spring is the
+    /// default because static friction then holds without creep and oblique impacts show the
+    /// tangential compliance measured by Kharaz et al. (2001); the paper's own eq 7 is
+    /// [`TangentialModel::Coulomb`], which the paper's chute scenes keep.
     fn default() -> Self {
         PairProperties {
             friction: 0.3,
             restitution: 0.6,
+            tangential: TangentialModel::Mindlin,
+            rolling_friction: 0.0,
+            rolling_damping: DEFAULT_ROLLING_DAMPING,
         }
     }
 }
 
 impl PairProperties {
-    /// Checks μ >= 0 and 0 < e <= 1; `what` names the pair in the error.
+    /// μ and e with the other properties at their defaults.
+    pub fn new(friction: f64, restitution: f64) -> Self {
+        PairProperties {
+            friction,
+            restitution,
+            ..Default::default()
+        }
+    }
+
+    /// Checks μ >= 0, 0 < e <= 1, μ_r >= 0, 0 <= η* <= 1; `what` names the pair in the error.
     pub fn validate(&self, what: &str) -> Result<(), DemError> {
         if !(self.friction >= 0.0 && self.friction.is_finite()) {
             return Err(DemError::invalid(
                 format!("{what}.friction"),
                 self.friction,
-                "must be >= 0",
+                "must be a finite number >= 0",
             ));
         }
         if !(self.restitution > 0.0 && self.restitution <= 1.0) {
@@ -134,8 +159,33 @@ impl PairProperties {
                 "must lie in (0, 1]",
             ));
         }
+        if !(self.rolling_friction >= 0.0 && self.rolling_friction.is_finite()) {
+            return Err(DemError::invalid(
+                format!("{what}.rolling_friction"),
+                self.rolling_friction,
+                "must be a finite number >= 0",
+            ));
+        }
+        if !(0.0..=1.0).contains(&self.rolling_damping) {
+            return Err(DemError::invalid(
+                format!("{what}.rolling_damping"),
+                self.rolling_damping,
+                "must lie in [0, 1]",
+            ));
+        }
         Ok(())
     }
+}
+
+/// Shear modulus `G = E / (2 (1 + ν))` of an isotropic material (Pa).
+pub fn shear_modulus(m: &Material) -> f64 {
+    m.young_modulus / (2.0 * (1.0 + m.poisson_ratio))
+}
+
+/// Effective shear modulus of Mindlin's tangential stiffness,
+/// `G* = 1 / ((2 - ν1)/G1 + (2 - ν2)/G2)` (Pa).
+pub fn effective_shear_modulus(a: &Material, b: &Material) -> f64 {
+    1.0 / ((2.0 - a.poisson_ratio) / shear_modulus(a) + (2.0 - b.poisson_ratio) / shear_modulus(b))
 }
 
 /// The materials of a scene, by name, and the pair table of friction and restitution.
@@ -246,18 +296,24 @@ impl MaterialSet {
                         hertz_damping_alpha(props.restitution, end),
                     )
                 });
+                let e_star = effective_modulus(
+                    ma.young_modulus,
+                    ma.poisson_ratio,
+                    mb.young_modulus,
+                    mb.poisson_ratio,
+                );
                 table.push(PairConstants {
-                    e_star: effective_modulus(
-                        ma.young_modulus,
-                        ma.poisson_ratio,
-                        mb.young_modulus,
-                        mb.poisson_ratio,
-                    ),
+                    e_star,
                     friction: props.friction,
                     restitution: props.restitution,
                     damping_ratio: zeta,
                     alpha,
                     end,
+                    tangential: props.tangential,
+                    shear_ratio: 4.0 * effective_shear_modulus(ma, mb) / e_star,
+                    tangential_damping_ratio: eq6_damping_ratio(props.restitution),
+                    rolling_friction: props.rolling_friction,
+                    rolling_damping: props.rolling_damping,
                 });
             }
         }

@@ -2,7 +2,6 @@
 
 use crate::material::MaterialId;
 use crate::rod::RodShape;
-use crate::wall::WallShape;
 use rapier3d_f64::dynamics::RigidBodyHandle;
 use rapier3d_f64::geometry::ColliderHandle;
 
@@ -11,15 +10,15 @@ use rapier3d_f64::geometry::ColliderHandle;
 pub(crate) enum EntityKind {
     /// A rod, with its index in the pipeline's rod list.
     Rod { shape: RodShape, index: u32 },
-    /// A wall.
-    Wall { shape: WallShape },
+    /// A wall, with its index in the pipeline's wall list.
+    Wall { index: u32 },
 }
 
 /// A collider the DEM owns.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub(crate) struct Entity {
     pub collider: ColliderHandle,
-    pub body: RigidBodyHandle,
+    pub body: Option<RigidBodyHandle>,
     pub material: MaterialId,
     pub kind: EntityKind,
 }

@@ -156,6 +156,41 @@ impl RodBuilder {
         self
     }
 
+    /// Checks the shape, pose and velocities: finite numbers, a unit rotation; `what` names
+    /// the rod in the error.
+    pub fn validate(&self, what: &str) -> Result<(), DemError> {
+        self.shape.validate(what)?;
+        let t = self.pose.translation;
+        if !t.is_finite() {
+            return Err(DemError::invalid(
+                format!("{what}.position"),
+                format!("{t:?}"),
+                "must be finite (m)",
+            ));
+        }
+        let q = self.pose.rotation;
+        if !(q.is_finite() && (q.length() - 1.0).abs() < 1e-9) {
+            return Err(DemError::invalid(
+                format!("{what}.rotation"),
+                format!("{q:?}"),
+                "must be a finite unit quaternion",
+            ));
+        }
+        for (name, v, unit) in [
+            ("velocity", self.linvel, "m/s"),
+            ("angular_velocity", self.angvel, "rad/s"),
+        ] {
+            if !v.is_finite() {
+                return Err(DemError::invalid(
+                    format!("{what}.{name}"),
+                    format!("{v:?}"),
+                    &format!("must be finite ({unit})"),
+                ));
+            }
+        }
+        Ok(())
+    }
+
     /// The rapier body builder.
     pub fn body(&self) -> RigidBodyBuilder {
         let kind = if self.fixed {

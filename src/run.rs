@@ -396,7 +396,7 @@ fn sample_contacts(
                     overlap: c.forces.overlap,
                     normal_force: c.forces.normal_force,
                     tangential_force: c.forces.tangential_force.length(),
-                    point: c.forces.point().to_array(),
+                    point: c.forces.point.to_array(),
                 });
             }
         }

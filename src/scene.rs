@@ -62,12 +62,13 @@
 //! # Ok::<(), rapier_rods::scene::SceneError>(())
 //! ```
 
-use crate::contact::geometry::{rod_rod_contact, rod_wall_contact, RodAxis};
+use crate::contact::geometry::{rod_face_contact, rod_rod_contact, Face, RodAxis};
 use crate::contact::stiffness::DEFAULT_MAX_LINE_LOAD;
 use crate::contact::{ContactEnd, LineLaw};
+use crate::contact::{Junctions, TangentialModel};
 use crate::error::DemError;
 use crate::material::{Material, MaterialId, MaterialSet, PairProperties};
-use crate::pipeline::{DemSettings, RodHandle};
+use crate::pipeline::{CandidateSource, DemSettings, RodHandle};
 use crate::rod::{RodBuilder, RodShape};
 use crate::wall::WallBuilder;
 use crate::world::RodWorld;
@@ -247,7 +248,7 @@ impl From<MaterialProps> for Material {
     }
 }
 
-/// Friction and restitution of a pair of materials.
+/// The contact properties of a pair of materials.
 #[derive(Serialize, Deserialize, Clone, Copy, Debug, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct PairSpec {
@@ -255,6 +256,34 @@ pub struct PairSpec {
     pub friction: f64,
     /// Coefficient of restitution e (dimensionless), in (0, 1].
     pub restitution: f64,
+    /// The tangential law: `"mindlin"` (default: a tangential spring with history, capped by
+    /// Coulomb) or `"coulomb"` (the paper's eq 7).
+    #[serde(default)]
+    pub tangential: TangentialModel,
+    /// Rolling friction coefficient μ_r about the rod's axis (Ai et al. 2011), >= 0;
+    /// default 0 (none).
+    #[serde(default)]
+    pub rolling_friction: f64,
+    /// Dashpot ratio η* of the rolling spring, in [0, 1]; default 0.3.
+    #[serde(default = "default_rolling_damping")]
+    pub rolling_damping: f64,
+}
+
+impl PairSpec {
+    /// μ and e, with the other properties at their defaults.
+    pub fn new(friction: f64, restitution: f64) -> Self {
+        PairSpec {
+            friction,
+            restitution,
+            tangential: TangentialModel::default(),
+            rolling_friction: 0.0,
+            rolling_damping: default_rolling_damping(),
+        }
+    }
+}
+
+fn default_rolling_damping() -> f64 {
+    crate::contact::rolling::DEFAULT_ROLLING_DAMPING
 }
 
 impl From<PairSpec> for PairProperties {
@@ -262,6 +291,9 @@ impl From<PairSpec> for PairProperties {
         PairProperties {
             friction: p.friction,
             restitution: p.restitution,
+            tangential: p.tangential,
+            rolling_friction: p.rolling_friction,
+            rolling_damping: p.rolling_damping,
         }
     }
 }
@@ -495,9 +527,18 @@ pub struct DemSpec {
     /// printed).
     #[serde(default)]
     pub contact_end: ContactEnd,
-    /// Broad-phase margin (m), > 0; absent: a quarter of the smallest rod radius.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub margin: Option<f64>,
+    /// How the point patterns meet: `"blended"` (default: the laws blended over the contact
+    /// patch where the closest point crosses from a cylinder onto a cap, no force jump) or
+    /// `"paper"` (the paper's switches, with the jumps of its own laws).
+    #[serde(default)]
+    pub junctions: Junctions,
+    /// Where candidate pairs come from: `"neighbor_list"` (default) or `"narrow_phase"`
+    /// (rapier's pair list, the first stage's path, for comparison).
+    #[serde(default)]
+    pub candidates: CandidateSource,
+    /// Skin of the neighbour list (m), > 0; absent: a quarter of the smallest rod radius.
+    #[serde(default, alias = "margin", skip_serializing_if = "Option::is_none")]
+    pub skin: Option<f64>,
 }
 
 impl From<DemSpec> for DemSettings {
@@ -505,7 +546,9 @@ impl From<DemSpec> for DemSettings {
         DemSettings {
             line_law: d.line_law.into(),
             contact_end: d.contact_end,
-            margin: d.margin,
+            junctions: d.junctions,
+            candidates: d.candidates,
+            skin: d.skin,
         }
     }
 }
@@ -703,8 +746,8 @@ impl Scene {
                 "must be a positive line load in N/m",
             )?;
         }
-        if let Some(m) = self.dem.margin {
-            check_positive("dem.margin", m, "must be a positive length in metres")?;
+        if let Some(m) = self.dem.skin {
+            check_positive("dem.skin", m, "must be a positive length in metres")?;
         }
 
         let rods = self.resolve_rods(&material_id)?;
@@ -1020,7 +1063,7 @@ impl Scene {
         let tolerance = format!("(tolerance {INITIAL_OVERLAP_TOLERANCE:e} m)");
         for (i, a) in axes.iter().enumerate() {
             for p in planes {
-                if rod_wall_contact(a, p.point, p.normal).is_none() {
+                if rod_face_contact(a, &Face::plane(p.point, p.normal)).is_none() {
                     continue;
                 }
                 // The deepest point of a spherocylinder is a cap's: r below the lower end.
@@ -1039,7 +1082,7 @@ impl Scene {
                 }
             }
             for (j, b) in axes.iter().enumerate().skip(i + 1) {
-                if let Some(c) = rod_rod_contact(a, b) {
+                if let Some(c) = rod_rod_contact(a, b, Junctions::Paper, 0.0) {
                     if c.overlap > INITIAL_OVERLAP_TOLERANCE {
                         return Err(DemError::invalid(
                             format!("rods[{j}].position"),

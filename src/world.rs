@@ -6,7 +6,8 @@ use crate::material::{MaterialId, MaterialSet};
 use crate::pipeline::{ContactRecord, DemPipeline, DemSettings, RodHandle, WallHandle};
 use crate::rod::{RodBuilder, RodShape};
 use crate::timestep::{
-    pattern_laws, PatternLaw, DEFAULT_IMPACT_SPEED, DEFAULT_STEP_FRACTION, MAX_STEP_FRACTION,
+    pattern_laws, BodyKind, PairTiming, PatternLaw, DEFAULT_IMPACT_SPEED, DEFAULT_STEP_FRACTION,
+    MAX_STEP_FRACTION,
 };
 use crate::wall::WallBuilder;
 use rapier3d_f64::dynamics::RigidBody;
@@ -64,7 +65,6 @@ pub struct RodWorld {
     pub physics: PhysicsWorld,
     /// The DEM stage.
     pub dem: DemPipeline,
-    walls: Vec<(WallHandle, MaterialId)>,
     impact_speed: f64,
     time: f64,
     steps: u64,
@@ -85,7 +85,6 @@ impl RodWorld {
         RodWorld {
             physics,
             dem: DemPipeline::with_settings(materials, settings),
-            walls: Vec::new(),
             impact_speed: DEFAULT_IMPACT_SPEED,
             time: 0.0,
             steps: 0,
@@ -123,29 +122,27 @@ impl RodWorld {
     /// Adds a wall.
     pub fn insert_wall(&mut self, wall: WallBuilder) -> Result<WallHandle, DemError> {
         let p = &mut self.physics;
-        let material = wall.material;
         self.primed = false;
-        let h = self
-            .dem
-            .insert_wall(wall, &mut p.bodies, &mut p.colliders)?;
-        self.walls.push((h, material));
-        Ok(h)
+        self.dem.insert_wall(wall, &mut p.bodies, &mut p.colliders)
     }
 
     /// The walls, in insertion order, with their materials.
-    pub fn walls(&self) -> &[(WallHandle, MaterialId)] {
-        &self.walls
+    pub fn walls(&self) -> Vec<(WallHandle, MaterialId)> {
+        self.dem.walls().collect()
     }
 
     /// The laws between every pair of body kinds present, and the step they call for.
     pub fn time_step_report(&self) -> TimeStepReport {
-        // Kinds of rod (shape, material, mass, fixed) and how many of each.
-        let mut kinds: Vec<(RodShape, MaterialId, f64, bool)> = Vec::new();
+        // Kinds of rod (shape, material, fixed) and how many of each.
+        let mut kinds: Vec<(RodShape, MaterialId, bool)> = Vec::new();
         let mut counts: Vec<usize> = Vec::new();
         for (h, shape, mat) in self.dem.rods() {
-            let fixed = !self.physics.bodies[h.body].is_dynamic();
-            let mass = shape.mass(self.dem.materials().get(mat).density);
-            let kind = (shape, mat, mass, fixed);
+            let fixed = self
+                .physics
+                .bodies
+                .get(h.body)
+                .is_none_or(|b| !b.is_dynamic());
+            let kind = (shape, mat, fixed);
             match kinds.iter().position(|k| *k == kind) {
                 Some(i) => counts[i] += 1,
                 None => {
@@ -154,33 +151,40 @@ impl RodWorld {
                 }
             }
         }
-        let mut wall_materials: Vec<MaterialId> = self.walls.iter().map(|w| w.1).collect();
+        let mut wall_materials: Vec<MaterialId> = self.dem.walls().map(|w| w.1).collect();
         wall_materials.sort();
         wall_materials.dedup();
-        let line_law = self.dem.settings().line_law;
+        let settings = *self.dem.settings();
+        let body = |shape: RodShape, mat: MaterialId, fixed: bool| {
+            BodyKind::rod(shape, self.dem.materials().get(mat).density, fixed)
+        };
+        let timing = |c| PairTiming {
+            constants: c,
+            line_law: settings.line_law,
+            junctions: settings.junctions,
+            impact_speed: self.impact_speed,
+        };
         let mut pairs = Vec::new();
-        for (i, &(s1, m1, mass1, fixed1)) in kinds.iter().enumerate() {
+        for (i, &(s1, m1, fixed1)) in kinds.iter().enumerate() {
             if fixed1 {
                 continue;
             }
+            let rod = body(s1, m1, false);
             for &w in &wall_materials {
-                let c = self.dem.pair_constants(m1, w);
                 pairs.push(PairLaws {
                     rod_material: m1,
                     rod_shape: s1,
                     other_material: w,
                     other_shape: None,
                     other_fixed: true,
-                    patterns: pattern_laws((s1, mass1), None, c, line_law, self.impact_speed),
+                    patterns: pattern_laws(rod, None, &timing(self.dem.pair_constants(m1, w))),
                 });
             }
-            for (j, &(s2, m2, mass2, fixed2)) in kinds.iter().enumerate() {
+            for (j, &(s2, m2, fixed2)) in kinds.iter().enumerate() {
                 // each unordered pair of free kinds once; a kind with itself only if two exist
                 if (j < i && !fixed2) || (j == i && counts[i] < 2) {
                     continue;
                 }
-                let c = self.dem.pair_constants(m1, m2);
-                let other_mass = if fixed2 { f64::INFINITY } else { mass2 };
                 pairs.push(PairLaws {
                     rod_material: m1,
                     rod_shape: s1,
@@ -188,18 +192,16 @@ impl RodWorld {
                     other_shape: Some(s2),
                     other_fixed: fixed2,
                     patterns: pattern_laws(
-                        (s1, mass1),
-                        Some((s2, other_mass)),
-                        c,
-                        line_law,
-                        self.impact_speed,
+                        rod,
+                        Some(body(s2, m2, fixed2)),
+                        &timing(self.dem.pair_constants(m1, m2)),
                     ),
                 });
             }
         }
         let shortest = pairs
             .iter()
-            .flat_map(|p| p.patterns.iter().map(|l| l.contact_time))
+            .flat_map(|p| p.patterns.iter().map(PatternLaw::shortest_time))
             .fold(f64::INFINITY, f64::min);
         TimeStepReport {
             pairs,
@@ -277,6 +279,7 @@ impl RodWorld {
             params.length_unit = unit;
         }
         self.physics.integration_parameters = params;
+        self.dem.use_rapier_contacts(&mut self.physics.colliders);
         self.model = ContactModel::Rapier;
         self.primed = true;
     }

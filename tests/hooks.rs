@@ -1,12 +1,19 @@
 //! The plugin inside an app that owns its sets: rapier's contacts are off for DEM pairs and on
-//! for everything else, and the DEM finds its pairs through the narrow phase's pair list.
+//! for everything else. Under the neighbour list rapier makes no DEM pair at all (collision
+//! groups); under the narrow-phase path the pair exists, without a manifold (the hooks).
 
 mod common;
 use common::*;
 use rapier_rods::prelude::*;
 
 #[test]
-fn dem_pairs_have_no_manifolds_and_stock_pairs_keep_theirs() {
+fn dem_pairs_have_no_rapier_contacts_and_stock_pairs_keep_theirs() {
+    for source in [CandidateSource::NeighborList, CandidateSource::NarrowPhase] {
+        dem_and_stock_pairs(source);
+    }
+}
+
+fn dem_and_stock_pairs(source: CandidateSource) {
     let mut world = PhysicsWorld::new();
     world.gravity = Vector::new(0.0, 0.0, -9.81);
     let (floor, floor_collider) = world.insert(
@@ -18,12 +25,18 @@ fn dem_pairs_have_no_manifolds_and_stock_pairs_keep_theirs() {
         RigidBodyBuilder::dynamic().translation(Vector::new(0.2, 0.0, 0.03)),
         ColliderBuilder::cuboid(0.03, 0.03, 0.03).density(1000.0),
     );
-    let mut dem = DemPipeline::new(MaterialSet::paper());
+    let mut dem = DemPipeline::with_settings(
+        MaterialSet::paper(),
+        DemSettings {
+            candidates: source,
+            ..Default::default()
+        },
+    );
     let (brass, abs) = (
         dem.materials().id("brass").unwrap(),
         dem.materials().id("abs").unwrap(),
     );
-    dem.register_wall(floor_collider, &world.bodies, &world.colliders, abs)
+    dem.register_wall(floor_collider, &world.bodies, &mut world.colliders, abs)
         .unwrap();
     let rod = dem
         .insert_rod(
@@ -59,8 +72,12 @@ fn dem_pairs_have_no_manifolds_and_stock_pairs_keep_theirs() {
         np.contact_pair(a, b)
             .map(|p| p.manifolds().iter().map(|m| m.points.len()).sum::<usize>())
     };
-    // the rod-floor pair is a candidate but has no manifold: the DEM owns it
-    assert_eq!(manifolds(rod.collider, floor_collider), Some(0));
+    // the DEM owns the rod-floor pair: rapier has no pair (list) or a pair without points
+    let expected = match source {
+        CandidateSource::NeighborList => None,
+        CandidateSource::NarrowPhase => Some(0),
+    };
+    assert_eq!(manifolds(rod.collider, floor_collider), expected);
     assert!(dem
         .contacts()
         .iter()
@@ -76,8 +93,8 @@ fn dem_pairs_have_no_manifolds_and_stock_pairs_keep_theirs() {
 }
 
 #[test]
-fn pairs_come_from_the_broad_phase_not_all_pairs() {
-    // 40 rods on a line, 20 cm apart: only neighbours within the margin are candidates
+fn far_apart_rods_make_no_pair() {
+    // 40 rods on a line, 20 cm apart: neither rapier nor the DEM's list holds a pair
     let (mut w, _, brass, _) = world(0.0, 0.5);
     for i in 0..40 {
         w.insert_rod(RodBuilder::new(R, 0.01, brass).translation(Vector::new(
@@ -90,4 +107,5 @@ fn pairs_come_from_the_broad_phase_not_all_pairs() {
     w.use_auto_time_step().unwrap();
     w.step();
     assert_eq!(w.physics.narrow_phase.contact_pairs().count(), 0);
+    assert_eq!(w.dem.neighbor_pairs(), 0);
 }

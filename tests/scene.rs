@@ -214,25 +214,14 @@ fn negative_friction_on_default_pair() {
 #[test]
 fn unknown_and_duplicate_pair_keys() {
     let mut s = base();
-    s.pairs.insert(
-        "brass-steel".into(),
-        PairSpec {
-            friction: 0.1,
-            restitution: 0.5,
-        },
-    );
+    s.pairs
+        .insert("brass-steel".into(), PairSpec::new(0.1, 0.5));
     assert_contains(
         &build_error(&s),
         &["pairs = \"brass-steel\"", "known: abs, brass, mine"],
     );
     let mut s = base();
-    s.pairs.insert(
-        "abs-brass".into(),
-        PairSpec {
-            friction: 0.1,
-            restitution: 0.5,
-        },
-    );
+    s.pairs.insert("abs-brass".into(), PairSpec::new(0.1, 0.5));
     assert_contains(
         &build_error(&s),
         &[
@@ -663,7 +652,13 @@ fn shipped_scenes_load_validate_and_build() {
         for i in 0..axes.len() {
             for j in i + 1..axes.len() {
                 assert!(
-                    rod_rod_contact(&axes[i], &axes[j]).is_none(),
+                    rod_rod_contact(
+                        &axes[i],
+                        &axes[j],
+                        rapier_rods::contact::Junctions::Paper,
+                        0.0
+                    )
+                    .is_none(),
                     "{stem}: rods[{i}] and rods[{j}] touch"
                 );
             }
@@ -734,15 +729,9 @@ fn extreme_values_do_not_panic() {
                 .insert("a-b".into(), MaterialSpec::Preset("abs".into()));
         }),
         Box::new(|s| {
-            s.pairs.insert(
-                "-".into(),
-                PairSpec {
-                    friction: 0.1,
-                    restitution: 0.5,
-                },
-            );
+            s.pairs.insert("-".into(), PairSpec::new(0.1, 0.5));
         }),
-        Box::new(|s| s.dem.margin = Some(1e300)),
+        Box::new(|s| s.dem.skin = Some(1e300)),
     ];
     for (i, change) in cases.iter().enumerate() {
         let mut s = base();

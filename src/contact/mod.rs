@@ -1,17 +1,24 @@
-//! The paper's contact model (section 3), as pure functions of geometry, materials and
+//! The paper's contact model (section 3), as pure functions of geometry, materials, state and
 //! velocities: no rapier sets or handles, so each law can be tested on its own.
 //!
-//! | pattern | module, function | equations |
-//! |---|---|---|
-//! | cylinder on wall | [`stiffness::line_stiffness`], [`law::rod_wall_forces`] | 3, 4, 5 |
-//! | cap on wall | [`stiffness::cap_wall_stiffness`] | 8, 9 |
-//! | cap on cap | [`stiffness::cap_cap_stiffness`] | 8, 10 |
-//! | cap on cylinder | [`stiffness::cap_cylinder_stiffness`] | 8, 11 |
-//! | parallel cylinders | [`stiffness::line_stiffness`], [`law::rod_rod_forces`] | 12, 13, 5 |
-//! | inclined cylinders | [`stiffness::inclined_cylinder_stiffness`] | 8, 14-19 |
+//! A contact is computed in two stages. [`geometry`] finds what touches, as a typed
+//! [`Contact`]: a Hertz point part and/or a linear line part, each with the weight it
+//! carries where two laws meet. [`law`] turns that into forces: the pattern's elastic law,
+//! damping with the effective mass at the contact point, the tangential force (Coulomb or a
+//! Mindlin spring) and rolling resistance, updating the contact's [`ContactState`].
 //!
-//! Damping (eq 6, Tsuji's α for eq 8) is in [`damping`], friction (eq 7) in [`friction`],
-//! the classification of a contact into a pattern in [`geometry`] and [`law`].
+//! | pattern | geometry | law | equations |
+//! |---|---|---|---|
+//! | cylinder on wall | [`geometry::rod_face_contact`] (line part) | [`stiffness::line_stiffness`] | 3, 4, 5 |
+//! | cap on wall | [`geometry::rod_face_contact`] (points) | [`stiffness::cap_wall_stiffness`] | 8, 9 |
+//! | cap on cap | [`geometry::rod_rod_contact`] | [`stiffness::cap_cap_stiffness`] | 8, 10 |
+//! | cap on cylinder | [`geometry::rod_rod_contact`] | [`stiffness::cap_cylinder_stiffness`] | 8, 11 |
+//! | parallel cylinders | [`geometry::rod_rod_contact`] (line part) | [`stiffness::line_stiffness`] | 12, 13, 5 |
+//! | inclined cylinders | [`geometry::rod_rod_contact`] | [`stiffness::inclined_cylinder_stiffness`] | 8, 14-19 |
+//!
+//! Damping (eq 6, Tsuji's α for eq 8) is in [`damping`], Coulomb friction (eq 7) in
+//! [`friction`], the Mindlin tangential spring in [`tangential`], rolling resistance (Ai et
+//! al. 2011) in [`rolling`], the per-contact history in [`state`].
 
 pub mod damping;
 pub mod elliptic;
@@ -19,9 +26,16 @@ pub mod friction;
 pub mod geometry;
 pub mod law;
 pub mod pattern;
+pub mod rolling;
+pub mod state;
 pub mod stiffness;
+pub mod tangential;
 
 pub use damping::ContactEnd;
-pub use law::{ContactForces, Kinematics, LawSettings, PairConstants, PointForce};
+pub use geometry::{Contact, Junctions, LinePart, PointPart};
+pub use law::{contact_forces, ContactForces, Kinematics, LawSettings, PairConstants, PointForce};
 pub use pattern::ContactPattern;
+pub use rolling::RollingAxis;
+pub use state::ContactState;
 pub use stiffness::LineLaw;
+pub use tangential::TangentialModel;

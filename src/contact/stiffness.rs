@@ -163,6 +163,19 @@ pub fn line_stiffness(length: f64, effective_radius: f64, e_star: f64, max_line_
     length * PI * e_star * (n1 + c * m0) / (n2 + 2.0 * c * n1 + c * c * m0)
 }
 
+/// Half-width (m) of the line contact strip at the top of the fitted load range,
+/// `sqrt(4 R* p_max / (π E*))` (eq 3 / eq 12 at the line load `p_max`): the fitted spring of
+/// [`line_stiffness`] is built from strips up to this wide, and turns negative on a stretch
+/// shorter than about 0.26 of it, so no stretch under a few of it is treated as a line.
+pub fn line_fit_half_width(effective_radius: f64, e_star: f64, law: LineLaw) -> f64 {
+    match law {
+        LineLaw::Fitted { max_line_load } => {
+            (4.0 * effective_radius * max_line_load / (PI * e_star)).sqrt()
+        }
+        LineLaw::Exact => 0.0,
+    }
+}
+
 /// Hertz constant `k` (N/m^1.5) of a hemispherical cap of radius `radius` (m) on a flat wall,
 /// eq 9: `k = (4/3) sqrt(r) E*`.
 pub fn cap_wall_stiffness(radius: f64, e_star: f64) -> f64 {
@@ -279,7 +292,7 @@ pub fn inclined_cylinder_factor(angle: f64) -> f64 {
 }
 
 /// Smallest crossing angle (rad) eq 14 is tabulated for, 1e-4°. The classifier
-/// ([`crate::contact::law::rod_rod_forces`]) makes cylinders that cross at small angles
+/// ([`crate::contact::geometry::rod_rod_contact`]) makes cylinders that cross at small angles
 /// parallel long before that for any overlap above 1e-14 m; below it the table's last value
 /// is used.
 pub const MIN_INCLINED_ANGLE: f64 = 1e-4 * PI / 180.0;

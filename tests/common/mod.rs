@@ -18,10 +18,7 @@ pub fn world_with(
 ) -> (RodWorld, MaterialId, MaterialId, MaterialId) {
     let mut materials = MaterialSet::paper();
     materials
-        .set_default_pair(PairProperties {
-            friction,
-            restitution,
-        })
+        .set_default_pair(PairProperties::new(friction, restitution))
         .unwrap();
     let (acrylic, brass, abs) = (
         materials.id("acrylic").unwrap(),

@@ -10,6 +10,7 @@
 
 use super::theory::{self, contact_velocity_1, ImpactBody, Mat, Planar};
 use super::{num, series, CaseReport, Check, Ctx, ImpactTrace, Row};
+use rapier_rods::contact::TangentialModel;
 use rapier_rods::output::Series;
 use rapier_rods::prelude::*;
 
@@ -98,6 +99,8 @@ pub struct Spec {
     pub mu: f64,
     /// The step as a fraction of the automatic one.
     pub step_factor: f64,
+    /// The tangential law.
+    pub tangential: TangentialModel,
 }
 
 /// What an impact gave.
@@ -127,8 +130,8 @@ pub fn collide(spec: &Spec) -> Outcome {
         .unwrap();
     materials
         .set_default_pair(PairProperties {
-            friction: spec.mu,
-            restitution: spec.e,
+            tangential: spec.tangential,
+            ..PairProperties::new(spec.mu, spec.e)
         })
         .unwrap();
     let mut world = RodWorld::new(materials);
@@ -292,6 +295,7 @@ fn oblique_wall(m: Mat, b: Ball, e: f64, mu: f64) -> (Planar, Planar) {
         e,
         mu,
         step_factor: 1.0,
+        tangential: TangentialModel::Coulomb,
     });
     let (exp, _) = theory::oblique_impact(
         b.impact_body(m),
@@ -323,6 +327,7 @@ fn oblique_pair(
         e,
         mu,
         step_factor: 1.0,
+        tangential: TangentialModel::Coulomb,
     });
     let expected = theory::oblique_impact(
         b1.impact_body(ALUMINA),
@@ -364,6 +369,7 @@ pub fn run(ctx: &Ctx) -> CaseReport {
             e: 1.0,
             mu: 0.0,
             step_factor: 1.0,
+            tangential: TangentialModel::Coulomb,
         };
         let o = collide(&spec);
         wrong_total += o.wrong_pattern;
@@ -400,6 +406,7 @@ pub fn run(ctx: &Ctx) -> CaseReport {
             e: 1.0,
             mu: 0.0,
             step_factor: 1.0,
+            tangential: TangentialModel::Coulomb,
         };
         let o = collide(&spec);
         wrong_total += o.wrong_pattern;
@@ -442,6 +449,7 @@ pub fn run(ctx: &Ctx) -> CaseReport {
                 e,
                 mu: 0.0,
                 step_factor: 1.0,
+                tangential: TangentialModel::Coulomb,
             };
             let o = collide(&spec);
             wrong_total += o.wrong_pattern;
@@ -460,6 +468,7 @@ pub fn run(ctx: &Ctx) -> CaseReport {
                 for f in [0.5, 0.25] {
                     let o = collide(&Spec {
                         step_factor: f,
+                        tangential: TangentialModel::Coulomb,
                         ..spec
                     });
                     rep.push(Row::report(
@@ -849,6 +858,7 @@ pub fn run(ctx: &Ctx) -> CaseReport {
         e: 1.0,
         mu: 0.0,
         step_factor: 1.0,
+        tangential: TangentialModel::Coulomb,
     };
     let o = collide(&spec);
     wrong_total += o.wrong_pattern;
@@ -865,6 +875,7 @@ pub fn run(ctx: &Ctx) -> CaseReport {
             e,
             mu: 0.0,
             step_factor: 1.0,
+            tangential: TangentialModel::Coulomb,
         });
         wrong_total += o.wrong_pattern;
         rep.push(

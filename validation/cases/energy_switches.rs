@@ -86,10 +86,7 @@ pub fn run(ctx: &Ctx) -> CaseReport {
     };
     let mut materials = MaterialSet::paper();
     materials
-        .set_default_pair(PairProperties {
-            friction: 0.0,
-            restitution: 1.0,
-        })
+        .set_default_pair(PairProperties::new(0.0, 1.0))
         .unwrap();
     let acrylic = materials.id("acrylic").unwrap();
     let abs = materials.id("abs").unwrap();

@@ -36,10 +36,7 @@ pub fn analytic_acceleration(lie: Lie, mu: f64) -> f64 {
 pub fn world(lie: Lie, mu: f64, stock: bool) -> (RodWorld, RodHandle) {
     let mut materials = MaterialSet::paper();
     materials
-        .set_default_pair(PairProperties {
-            friction: mu,
-            restitution: 0.6,
-        })
+        .set_default_pair(PairProperties::new(mu, 0.6))
         .unwrap();
     let brass = materials.id("brass").unwrap();
     let abs = materials.id("abs").unwrap();

@@ -108,10 +108,7 @@ impl Impact {
     pub fn new(setup: Setup, v: f64, e: f64, mu: f64) -> Impact {
         let mut materials = MaterialSet::paper();
         materials
-            .set_default_pair(PairProperties {
-                friction: mu,
-                restitution: e,
-            })
+            .set_default_pair(PairProperties::new(mu, e))
             .expect("valid pair");
         let brass = materials.id("brass").unwrap();
         let abs = materials.id("abs").unwrap();

@@ -11,10 +11,7 @@ use std::f64::consts::PI;
 pub fn spin(omega_z: f64, dt: f64, steps: usize) -> (f64, f64, f64, f64) {
     let mut materials = MaterialSet::paper();
     materials
-        .set_default_pair(PairProperties {
-            friction: 0.0,
-            restitution: 1.0,
-        })
+        .set_default_pair(PairProperties::new(0.0, 1.0))
         .unwrap();
     let brass = materials.id("brass").unwrap();
     let mut w = RodWorld::new(materials);

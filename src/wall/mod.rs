@@ -1,5 +1,11 @@
-//! Walls: planar faces with a material. A wall is a rapier half-space or cuboid collider on a
-//! fixed (or kinematic) body that the DEM knows the material of.
+//! Walls: fixed or kinematic colliders that rods touch with the paper's wall laws, made of
+//! faces, edges and vertices ([`geometry`]). A wall is a rapier half-space or cuboid collider
+//! on a fixed or kinematic body (or on none: rapier's usual ground) that the DEM knows the
+//! material of.
+
+pub mod geometry;
+
+pub use geometry::{Feature, WallGeometry};
 
 use crate::error::DemError;
 use crate::material::MaterialId;
@@ -8,7 +14,7 @@ use rapier3d_f64::geometry::{Collider, ColliderBuilder, SharedShape};
 use rapier3d_f64::math::{Pose, Rotation, Vector};
 use rapier3d_f64::parry::shape::TypedShape;
 
-/// The planar geometry of a wall, in its collider's frame.
+/// The shape of a wall, in its collider's frame.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum WallShape {
     /// An infinite plane through the collider's origin, with this outward unit normal.
@@ -16,9 +22,7 @@ pub enum WallShape {
         /// Outward unit normal, local frame.
         normal: Vector,
     },
-    /// A box with these half extents (m): a rod touches the face that separates it best
-    /// (the box face normal along which the rod penetrates least, as in the separating-axis
-    /// test), treated as an unbounded plane.
+    /// A finite box with these half extents (m): six faces, twelve edges, eight vertices.
     Cuboid {
         /// Half extents (m).
         half_extents: Vector,
@@ -26,7 +30,7 @@ pub enum WallShape {
 }
 
 impl WallShape {
-    /// The wall geometry of a collider, if it is a half-space or a cuboid.
+    /// The wall shape of a collider, if it is a half-space or a cuboid.
     pub fn of_collider(collider: &Collider) -> Option<WallShape> {
         match collider.shape().as_typed_shape() {
             TypedShape::HalfSpace(h) => Some(WallShape::HalfSpace { normal: h.normal }),
@@ -37,30 +41,11 @@ impl WallShape {
         }
     }
 
-    /// The plane (point, outward unit normal), in world space, that a rod whose axis runs
-    /// between `a` and `b` with radius `r` touches, for the wall collider at `pose`.
-    pub fn plane_for(&self, pose: &Pose, a: Vector, b: Vector) -> (Vector, Vector) {
+    /// Its contact features.
+    pub fn geometry(&self) -> WallGeometry {
         match *self {
-            WallShape::HalfSpace { normal } => (pose.translation, pose.rotation * normal),
-            WallShape::Cuboid { half_extents } => {
-                let inv = pose.inverse();
-                let (la, lb) = (inv.transform_point(a), inv.transform_point(b));
-                // The face along which the rod's lowest axis point stands highest.
-                let mut best = (f64::NEG_INFINITY, Vector::Z, 0.0);
-                for axis in 0..3 {
-                    for sign in [-1.0, 1.0] {
-                        let h = half_extents[axis];
-                        let low = (sign * la[axis]).min(sign * lb[axis]) - h;
-                        if low > best.0 {
-                            let mut n = Vector::ZERO;
-                            n[axis] = sign;
-                            best = (low, n, h);
-                        }
-                    }
-                }
-                let n = pose.rotation * best.1;
-                (pose.transform_point(best.1 * best.2), n)
-            }
+            WallShape::HalfSpace { normal } => WallGeometry::half_space(normal.normalize()),
+            WallShape::Cuboid { half_extents } => WallGeometry::cuboid(half_extents),
         }
     }
 }

@@ -1,0 +1,96 @@
+//! What touches: the typed contact of a rod with another rod or with a wall feature.
+//!
+//! Geometry answers one question per pair of bodies, "what is in contact, and how deep",
+//! before any material enters. The answer is a [`Contact`]: a **point part** (a Hertz
+//! contact: cap on wall, cap on cap, cap on cylinder, crossed cylinders, a rod on a wall's
+//! edge or vertex) and/or a **line part** (a linear line contact: cylinder on wall, parallel
+//! cylinders, a rod along a wall edge), each with the weight it carries. A contact deep inside
+//! one law's domain has one part of weight 1; where two laws meet (a line contact too short to
+//! be a line, an ellipse that runs off the end of a cylinder, a rod sliding off a face) the
+//! weights blend the two laws continuously, so that no law is used where it does not hold and
+//! the force never jumps (see [`rod_rod`] and [`rod_wall`] for the rules, [`blend`] for the
+//! blend function).
+//!
+//! | module | what |
+//! |---|---|
+//! | [`segment`] | axis segments, closest points, common stretch, line profiles |
+//! | [`rod_rod`] | two rods: the six patterns' rod-rod half and their blends |
+//! | [`rod_wall`] | a rod on a wall face, edge or vertex |
+//! | [`features`] | the planar faces, edges and vertices walls are made of |
+//! | [`blend`] | the smooth step and the junction modes |
+
+pub mod blend;
+pub mod features;
+pub mod rod_rod;
+pub mod rod_wall;
+pub mod segment;
+
+pub use blend::{smoothstep, Junctions};
+pub use features::{Edge, Face, FaceEdge, Vertex};
+pub use rod_rod::rod_rod_contact;
+pub use rod_wall::{rod_edge_contact, rod_face_contact, rod_vertex_contact};
+pub use segment::{
+    any_perpendicular, axis_overlap, closest_axis_parameters, line_profile, line_profile_3,
+    LineProfile, RodAxis,
+};
+
+use super::pattern::ContactPattern;
+use rapier3d_f64::math::Vector;
+
+/// The Hertz part of a contact: one point, its overlap, and the geometric factor of its
+/// stiffness.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PointPart {
+    /// Contact point (m), midway through the overlap.
+    pub point: Vector,
+    /// Overlap δ at the point (m).
+    pub overlap: f64,
+    /// `k / E*` (m^0.5): the Hertz constant of eq 8 divided by the effective modulus, the
+    /// purely geometric part of eqs 9, 10, 11 and 14 (`(4/3) sqrt(R)` times eq 11's
+    /// ellipticity correction or eq 14's elliptic factor), blended where patterns meet.
+    pub stiffness_per_modulus: f64,
+    /// Share of the contact this part carries, in (0, 1].
+    pub weight: f64,
+}
+
+/// The linear part of a contact: a straight stretch loaded by a penetration profile.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct LinePart {
+    /// Point on the contact line at the centroid of the loaded penetration (m).
+    pub center: Vector,
+    /// Unit direction of the line (the rod's axis).
+    pub direction: Vector,
+    /// The `L` of eq 4 / eq 13 (m), from which the spring per unit length is taken: the
+    /// rod's cylinder length on a wall, the common stretch of two rods.
+    pub stiffness_length: f64,
+    /// Effective radius of the line contact (m): `r` on a wall (eq 3), `r1 r2/(r1 + r2)` for
+    /// two rods (`r/2`, eq 12).
+    pub effective_radius: f64,
+    /// The loaded part of the stretch.
+    pub profile: LineProfile,
+    /// Share of the contact this part carries, in (0, 1].
+    pub weight: f64,
+}
+
+/// A contact of body 1 (a rod) on body 2 (a rod or a wall feature): what touches, how deep,
+/// and which laws carry it.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Contact {
+    /// The pattern that carries most of the load (for records and counts).
+    pub pattern: ContactPattern,
+    /// Unit normal, from body 2 towards body 1.
+    pub normal: Vector,
+    /// Largest overlap of the contact (m).
+    pub overlap: f64,
+    /// The line part, if any.
+    pub line: Option<LinePart>,
+    /// The Hertz parts: one for rods and wall edges and vertices, the two caps on a face.
+    pub points: [Option<PointPart>; 2],
+}
+
+impl Contact {
+    /// Loaded length of the line part (m), 0 without one.
+    pub fn line_length(&self) -> f64 {
+        self.line.map_or(0.0, |l| l.profile.loaded_length)
+    }
+}

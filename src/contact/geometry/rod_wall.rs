@@ -1,0 +1,294 @@
+//! A rod on a wall: on a face (Fig 2: the cylinder's line, eqs 3-5, and the caps, eqs 8-9),
+//! on an edge, on a vertex.
+//!
+//! **Face.** The part of the rod's axis over the face's polygon ([`Face::clip`]) touches the
+//! face with the lowest generator of its cylinder (a straight line at distance r from the
+//! axis, penetration varying linearly along it) and with the deepest points of those of its
+//! two ends that lie over the face (on the hemisphere where the cap faces the wall, else on
+//! the rim). Both are always evaluated and their forces add: each is a function of the depth
+//! of its own points alone, so the force is conservative and continuous from lying flat to
+//! standing on a cap. The line's spring per unit length is that of eq 4 for the rod's whole
+//! cylinder length L, so a rod half over the face carries half the force, and a face cut into
+//! coplanar triangles carries a rod exactly as one face would.
+//!
+//! **Edge.** The part of the axis in the edge's region (outside both adjacent faces) is at
+//! distance ρ(s) from the edge line, with penetration `r - ρ(s)`. A rod along the edge lies on
+//! it as on a line (the line law on that penetration profile); a rod crossing the edge touches
+//! it at one point, which carries eq 9, the cap-on-wall law with the rod's own curvature, as
+//! DEM codes treat sharp mesh edges (LIGGGHTS: an edge contact is a flat-wall contact at the
+//! closest point). Between the two, the line validity of [`super::blend::line_validity`]
+//! blends them by the loaded length. **Vertex.** The deepest point of the axis part in the
+//! vertex's region carries eq 9.
+
+use super::blend::line_validity;
+use super::features::{Edge, Face, Vertex};
+use super::segment::{line_profile, line_profile_3, RodAxis};
+use super::{Contact, LinePart, PointPart};
+use crate::contact::pattern::ContactPattern;
+use crate::contact::stiffness::cap_wall_stiffness;
+use rapier3d_f64::math::Vector;
+
+/// Contact of a rod with a face, or `None` if the rod is clear of it.
+pub fn rod_face_contact(rod: &RodAxis, face: &Face) -> Option<Contact> {
+    let h = rod.half_length;
+    let r = rod.radius;
+    let mut normal = face.normal;
+    let mut z_center = (rod.center - face.point).dot(normal);
+    if face.two_sided && z_center < 0.0 {
+        normal = -normal;
+        z_center = -z_center;
+    }
+    let dz = rod.axis.dot(normal); // sin of the tilt, signed
+    if z_center - h * dz.abs() >= r {
+        return None;
+    }
+    let (s0, s1) = face.clip(rod)?;
+    let cos_tilt = (1.0 - dz * dz).max(0.0).sqrt();
+    let height = |s: f64| z_center + s * dz;
+    // the generator's penetration, and its offset from the axis
+    let generator = |s: f64| r * cos_tilt - height(s);
+    let down = if cos_tilt > 0.0 {
+        -(normal - rod.axis * dz) / cos_tilt
+    } else {
+        Vector::ZERO
+    };
+    let line = line_profile(generator(s0), generator(s1), s1 - s0).map(|profile| {
+        let s = s0 + profile.centroid;
+        let depth = generator(s).max(0.0);
+        LinePart {
+            center: rod.point(s) + down * r + normal * (0.5 * depth),
+            direction: rod.axis,
+            stiffness_length: 2.0 * h,
+            effective_radius: r,
+            profile,
+            weight: 1.0,
+        }
+    });
+    let k9 = cap_wall_stiffness(r, 1.0);
+    let mut points = [None, None];
+    for (i, part) in points.iter_mut().enumerate() {
+        if h == 0.0 && i == 1 {
+            break; // no cylinder (L = 0): the two caps are one sphere, counted once
+        }
+        let s = if i == 0 { -h } else { h };
+        let end = rod.point(s);
+        if !face.contains(end) {
+            continue;
+        }
+        let outward = if i == 0 { -rod.axis } else { rod.axis };
+        // The end's deepest point: on the hemisphere if the cap faces the wall, else the rim,
+        // where the generator ends (so the depth is continuous as the cap turns away).
+        let faces_wall = h == 0.0 || outward.dot(normal) <= 0.0;
+        let (depth, deepest) = if faces_wall {
+            (r - height(s), end - normal * r)
+        } else {
+            (generator(s), end + down * r)
+        };
+        if depth > 0.0 {
+            *part = Some(PointPart {
+                point: deepest + normal * (0.5 * depth),
+                overlap: depth,
+                stiffness_per_modulus: k9,
+                weight: 1.0,
+            });
+        }
+    }
+    if line.is_none() && points.iter().all(Option::is_none) {
+        return None;
+    }
+    let overlap = points
+        .iter()
+        .flatten()
+        .map(|p| p.overlap)
+        .chain(line.map(|_| generator(s0).max(generator(s1))))
+        .fold(0.0, f64::max);
+    let pattern = if line.is_some() {
+        ContactPattern::CylinderWall
+    } else {
+        ContactPattern::CapWall
+    };
+    Some(Contact {
+        pattern,
+        normal,
+        overlap,
+        line,
+        points,
+    })
+}
+
+/// Contact of a rod with an edge, or `None`. `line_half_width` (m) is the smallest half-width
+/// the line law may assume (see [`super::rod_rod::rod_rod_contact`]).
+pub fn rod_edge_contact(rod: &RodAxis, edge: &Edge, line_half_width: f64) -> Option<Contact> {
+    let (s0, s1) = edge.clip(rod)?;
+    let e = edge.direction;
+    let rel = rod.center - edge.start;
+    // offset of the axis point from the edge line: w(s) = w0 + s w1, |w| has its minimum at
+    // s_min, and the penetration r - |w(s)| is positive within s_min ± reach
+    let w0 = rel - e * rel.dot(e);
+    let w1 = rod.axis - e * rod.axis.dot(e);
+    let w1_sq = w1.length_squared();
+    let r = rod.radius;
+    let (s_min, reach) = if w1_sq > 0.0 {
+        let s_min = -w0.dot(w1) / w1_sq;
+        let closest_sq = (w0 + w1 * s_min).length_squared();
+        (s_min, ((r * r - closest_sq).max(0.0) / w1_sq).sqrt())
+    } else {
+        (0.5 * (s0 + s1), f64::INFINITY)
+    };
+    let (lo, hi) = ((s_min - reach).max(s0), (s_min + reach).min(s1));
+    if hi < lo {
+        return None;
+    }
+    let s_near = s_min.clamp(lo, hi);
+    let offset = |s: f64| w0 + w1 * s;
+    let depth = |s: f64| r - offset(s).length();
+    let overlap = depth(s_near);
+    if overlap <= 0.0 {
+        return None;
+    }
+    let w = offset(s_near);
+    let normal = if w.length() > 0.0 {
+        w.normalize()
+    } else {
+        super::any_perpendicular(e)
+    };
+    let near = rod.point(s_near) - w; // the edge point
+    let point = near + normal * (0.5 * overlap);
+    let line =
+        line_profile_3((lo, depth(lo)), (s_near, overlap), (hi, depth(hi))).and_then(|profile| {
+            let half_width = (2.0 * r * overlap).sqrt().max(line_half_width);
+            let weight = line_validity(profile.loaded_length, half_width);
+            (weight > 0.0).then(|| {
+                let s = lo + profile.centroid;
+                let mean = profile.integral / profile.loaded_length;
+                LinePart {
+                    center: rod.point(s) - normal * (r - 0.5 * mean),
+                    direction: rod.axis,
+                    stiffness_length: 2.0 * rod.half_length,
+                    effective_radius: r,
+                    profile,
+                    weight,
+                }
+            })
+        });
+    let line_weight = line.map_or(0.0, |l| l.weight);
+    let point_weight = 1.0 - line_weight;
+    let points = [
+        (point_weight > 0.0).then_some(PointPart {
+            point,
+            overlap,
+            stiffness_per_modulus: cap_wall_stiffness(rod.radius, 1.0),
+            weight: point_weight,
+        }),
+        None,
+    ];
+    let pattern = if line_weight >= 0.5 {
+        ContactPattern::CylinderWall
+    } else {
+        ContactPattern::CapWall
+    };
+    Some(Contact {
+        pattern,
+        normal,
+        overlap,
+        line,
+        points,
+    })
+}
+
+/// Contact of a rod with a vertex, or `None`.
+pub fn rod_vertex_contact(rod: &RodAxis, vertex: &Vertex) -> Option<Contact> {
+    let (s0, s1) = vertex.clip(rod)?;
+    let s = (vertex.position - rod.center).dot(rod.axis).clamp(s0, s1);
+    let gap = rod.point(s) - vertex.position;
+    let distance = gap.length();
+    let overlap = rod.radius - distance;
+    if overlap <= 0.0 || distance == 0.0 {
+        return None;
+    }
+    let normal = gap / distance;
+    Some(Contact {
+        pattern: ContactPattern::CapWall,
+        normal,
+        overlap,
+        line: None,
+        points: [
+            Some(PointPart {
+                point: vertex.position + normal * (0.5 * overlap),
+                overlap,
+                stiffness_per_modulus: cap_wall_stiffness(rod.radius, 1.0),
+                weight: 1.0,
+            }),
+            None,
+        ],
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const R: f64 = 0.002;
+
+    fn rod(center: Vector, axis: Vector) -> RodAxis {
+        RodAxis {
+            center,
+            axis: axis.normalize(),
+            half_length: 0.05,
+            radius: R,
+        }
+    }
+
+    #[test]
+    fn flat_rod_on_a_plane_is_line_and_ends_tilted_is_one_cap() {
+        let plane = Face::plane(Vector::ZERO, Vector::Z);
+        let flat = rod(Vector::new(0.0, 0.0, R - 1e-6), Vector::X);
+        let c = rod_face_contact(&flat, &plane).unwrap();
+        let line = c.line.unwrap();
+        assert!((line.profile.integral / 0.1 - 1e-6).abs() < 1e-18);
+        assert!(c
+            .points
+            .iter()
+            .all(|p| p.is_some_and(|p| (p.overlap - 1e-6).abs() < 1e-15)));
+        // tilted 10°, lower end 1 µm deep
+        let t = 10f64.to_radians();
+        let axis = Vector::new(t.cos(), 0.0, t.sin());
+        let center = Vector::new(0.0, 0.0, R - 1e-6 + 0.05 * t.sin());
+        let c = rod_face_contact(&rod(center, axis), &plane).unwrap();
+        assert!(c.line.is_none() && c.points[1].is_none());
+        let cap = c.points[0].unwrap();
+        assert!((cap.overlap - 1e-6).abs() < 1e-15);
+        assert!((cap.point.z + 0.5e-6).abs() < 1e-12);
+        assert_eq!(c.pattern, ContactPattern::CapWall);
+    }
+
+    /// A rod lying across the edge of a square face: the face carries the part over it, the
+    /// edge the rest, at the edge.
+    #[test]
+    fn a_rod_over_an_edge_is_carried_by_the_face_and_the_edge() {
+        let corners = [
+            Vector::new(-1.0, -1.0, 0.0),
+            Vector::new(0.0, -1.0, 0.0),
+            Vector::new(0.0, 1.0, 0.0),
+            Vector::new(-1.0, 1.0, 0.0),
+        ];
+        let face = Face::polygon(&corners, Vector::Z);
+        // the face's side at x = 0 and the box side below it (normal +x)
+        let edge = Edge::new(
+            Vector::new(0.0, -1.0, 0.0),
+            Vector::new(0.0, 1.0, 0.0),
+            &[-Vector::X, -Vector::Z],
+        );
+        let r = rod(Vector::new(0.01, 0.0, R - 1e-7), Vector::X);
+        let on_face = rod_face_contact(&r, &face).unwrap();
+        let supported = on_face.line.unwrap().profile.loaded_length;
+        assert!((supported - 0.04).abs() < 1e-12, "{supported}");
+        // only the end at x = -0.04 is over the face
+        assert!(on_face.points[0].is_some() && on_face.points[1].is_none());
+        let on_edge = rod_edge_contact(&r, &edge, 0.0).unwrap();
+        let p = on_edge.points[0].unwrap();
+        assert!((p.overlap - 1e-7).abs() < 1e-15);
+        assert!(p.point.x.abs() < 1e-12 && on_edge.line.is_none());
+        assert!((on_edge.normal - Vector::Z).length() < 1e-9);
+    }
+}

@@ -1,0 +1,405 @@
+//! The DEM's own neighbour list: a Verlet list with a skin, so that rapier never visits a
+//! pair of DEM bodies.
+//!
+//! **What it holds.** Every pair of rods whose axis segments are closer than `r1 + r2 + s`
+//! (s the skin), and every rod and wall feature (face, edge, vertex) that a rod of radius
+//! `r + s` would touch, each pair with its [`ContactState`]. Both lists are sorted (by rod
+//! indices, then wall and feature), so the forces are summed in the same order whatever the
+//! history of rebuilds: a run restarted from a checkpoint, whose first list is built at a
+//! different step, sums the same contacts in the same order.
+//!
+//! **When it is rebuilt.** A point of a rigid segment moves no more than the farther of its
+//! two end points. So while no rod's axis end has moved more than `s/2` since the last build,
+//! no two rods have closed by more than `s`, and a pair left out (farther than `r1 + r2 + s`)
+//! cannot touch; against a wall that moved by at most `d_w`, a rod that moved by `d_r` has
+//! closed by at most `d_r + d_w`. The list is rebuilt when `2 max d_r > s` or
+//! `max d_r + max d_w > s`, and whenever bodies are added or removed. The test compares it with
+//! a brute-force search every step (`tests/neighbors.rs`).
+//!
+//! **How.** Rod pairs from parry's [`Bvh`] over the rods' axis boxes (inflated by `r + s/2`),
+//! self-traversed, then filtered by the exact segment distance; wall features from a static
+//! [`Bvh`] per bounded wall, queried with each rod's box in the wall's frame, filtered by the
+//! feature's own contact test at radius `r + s`. The states of pairs that persist are carried
+//! into the new list by a merge of the two sorted lists. Buffers are kept between builds.
+
+use crate::contact::geometry::{closest_axis_parameters, RodAxis};
+use crate::contact::ContactState;
+use crate::wall::{Feature, WallGeometry};
+use rapier3d_f64::math::{Pose, Vector};
+use rapier3d_f64::parry::bounding_volume::Aabb;
+use rapier3d_f64::parry::partitioning::{Bvh, BvhBuildStrategy, BvhWorkspace};
+
+/// Two rods within the skin of each other (`i < j`, rod indices).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RodPair {
+    /// The first rod.
+    pub i: u32,
+    /// The second rod.
+    pub j: u32,
+    /// The contact's state.
+    pub state: ContactState,
+}
+
+/// A rod within the skin of a wall feature.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct WallPair {
+    /// The rod.
+    pub rod: u32,
+    /// The wall (index in the pipeline's walls).
+    pub wall: u32,
+    /// The feature.
+    pub feature: Feature,
+    /// The contact's state.
+    pub state: ContactState,
+}
+
+impl RodPair {
+    fn key(&self) -> (u32, u32) {
+        (self.i, self.j)
+    }
+}
+
+impl WallPair {
+    fn key(&self) -> (u32, u32, Feature) {
+        (self.rod, self.wall, self.feature)
+    }
+}
+
+/// A wall as the list sees it: its features (in its frame) and, for a bounded wall, their
+/// bounding-volume tree, leaves indexed as [`WallGeometry::features`].
+pub trait ListedWall {
+    /// The features.
+    fn geometry(&self) -> &WallGeometry;
+    /// The features' tree (`None`: a half-space, whose one face is tested against every rod).
+    fn tree(&self) -> Option<&Bvh>;
+}
+
+/// The rods as the list sees them.
+#[derive(Clone, Copy, Debug)]
+pub struct RodsView<'a> {
+    /// World axis segments.
+    pub axes: &'a [RodAxis],
+    /// Whether each rod can move (pairs of two immovable bodies are left out).
+    pub movable: &'a [bool],
+    /// Whether each rod is in the scene (removed rods keep their index).
+    pub present: &'a [bool],
+}
+
+/// The neighbour list (see the module doc).
+#[derive(Clone, Default)]
+pub struct NeighborList {
+    skin: f64,
+    rod_pairs: Vec<RodPair>,
+    wall_pairs: Vec<WallPair>,
+    previous_rod_pairs: Vec<RodPair>,
+    previous_wall_pairs: Vec<WallPair>,
+    built_ends: Vec<[Vector; 2]>,
+    tree: Bvh,
+    workspace: BvhWorkspace,
+    candidates: Vec<(u32, u32)>,
+    stale: bool,
+    builds: u64,
+}
+
+impl std::fmt::Debug for NeighborList {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("NeighborList")
+            .field("skin", &self.skin)
+            .field("rod_pairs", &self.rod_pairs.len())
+            .field("wall_pairs", &self.wall_pairs.len())
+            .field("builds", &self.builds)
+            .finish()
+    }
+}
+
+/// A feature tree for a bounded wall (`None` for a half-space).
+pub fn feature_tree(geometry: &WallGeometry) -> Option<Bvh> {
+    if !geometry.is_bounded() {
+        return None;
+    }
+    let leaves: Vec<Aabb> = geometry
+        .features()
+        .map(|f| geometry.feature_bounds(f).expect("bounded feature"))
+        .collect();
+    Some(Bvh::from_leaves(BvhBuildStrategy::Binned, &leaves))
+}
+
+impl NeighborList {
+    /// An empty list with skin `skin` (m), to be built at the first step.
+    pub fn new(skin: f64) -> Self {
+        NeighborList {
+            skin,
+            stale: true,
+            ..Default::default()
+        }
+    }
+
+    /// The skin (m).
+    pub fn skin(&self) -> f64 {
+        self.skin
+    }
+
+    /// Sets the skin (m) and marks the list for a rebuild.
+    pub fn set_skin(&mut self, skin: f64) {
+        self.skin = skin;
+        self.stale = true;
+    }
+
+    /// Marks the list for a rebuild at the next step (bodies were added or removed).
+    pub fn invalidate(&mut self) {
+        self.stale = true;
+    }
+
+    /// How many times the list has been built.
+    pub fn builds(&self) -> u64 {
+        self.builds
+    }
+
+    /// The rod pairs, sorted.
+    pub fn rod_pairs(&self) -> &[RodPair] {
+        &self.rod_pairs
+    }
+
+    /// The rod pairs, for the contact stage to update their states.
+    pub fn rod_pairs_mut(&mut self) -> &mut [RodPair] {
+        &mut self.rod_pairs
+    }
+
+    /// The rod-wall pairs, sorted.
+    pub fn wall_pairs(&self) -> &[WallPair] {
+        &self.wall_pairs
+    }
+
+    /// The rod-wall pairs, for the contact stage to update their states.
+    pub fn wall_pairs_mut(&mut self) -> &mut [WallPair] {
+        &mut self.wall_pairs
+    }
+
+    /// Whether the displacement bound requires a rebuild now, given how far (m) the wall that
+    /// moved most has moved since the last build.
+    pub fn needs_rebuild(&self, rods: &RodsView, wall_moved: f64) -> bool {
+        if self.stale || self.built_ends.len() != rods.axes.len() {
+            return true;
+        }
+        let half = 0.5 * self.skin;
+        let mut largest_sq = 0.0f64;
+        for ((axis, ends), present) in rods.axes.iter().zip(&self.built_ends).zip(rods.present) {
+            if !present {
+                continue;
+            }
+            let a = axis.point(-axis.half_length);
+            let b = axis.point(axis.half_length);
+            largest_sq = largest_sq
+                .max((a - ends[0]).length_squared())
+                .max((b - ends[1]).length_squared());
+        }
+        if largest_sq > half * half {
+            return true;
+        }
+        wall_moved > 0.0 && largest_sq.sqrt() + wall_moved > self.skin
+    }
+
+    /// Rebuilds the list, keeping the states of pairs that stay in it; `poses` are the walls'
+    /// poses.
+    pub fn rebuild<W: ListedWall>(&mut self, rods: &RodsView, walls: &[W], poses: &[Pose]) {
+        self.begin();
+        self.rod_candidates_from_tree(rods);
+        self.filter_rod_candidates(rods);
+        self.build_wall_pairs(rods, walls, poses);
+        self.finish(rods);
+    }
+
+    /// Rebuilds the list from given candidates (rod pairs `(i, j)`, `i < j`, and rod-wall
+    /// pairs `(rod, wall)`), as the narrow-phase path does each step, with the same exact
+    /// filters and the states carried over.
+    pub fn rebuild_from<W: ListedWall>(
+        &mut self,
+        rods: &RodsView,
+        walls: &[W],
+        poses: &[Pose],
+        rod_candidates: &[(u32, u32)],
+        wall_candidates: &[(u32, u32)],
+    ) {
+        self.begin();
+        self.candidates.clear();
+        self.candidates.extend_from_slice(rod_candidates);
+        self.candidates.sort_unstable();
+        self.candidates.dedup();
+        self.filter_rod_candidates(rods);
+        for &(rod, w) in wall_candidates {
+            let i = rod as usize;
+            if rods.present[i] && rods.movable[i] {
+                self.add_wall_features(rods, i, w, &walls[w as usize], &poses[w as usize]);
+            }
+        }
+        self.wall_pairs.sort_unstable_by_key(WallPair::key);
+        self.wall_pairs.dedup_by_key(|p| p.key());
+        self.finish(rods);
+    }
+
+    fn begin(&mut self) {
+        std::mem::swap(&mut self.rod_pairs, &mut self.previous_rod_pairs);
+        std::mem::swap(&mut self.wall_pairs, &mut self.previous_wall_pairs);
+        self.rod_pairs.clear();
+        self.wall_pairs.clear();
+    }
+
+    fn finish(&mut self, rods: &RodsView) {
+        carry_states(
+            &self.previous_rod_pairs,
+            &mut self.rod_pairs,
+            RodPair::key,
+            |p| &mut p.state,
+        );
+        carry_states(
+            &self.previous_wall_pairs,
+            &mut self.wall_pairs,
+            WallPair::key,
+            |p| &mut p.state,
+        );
+        self.built_ends.clear();
+        self.built_ends.extend(
+            rods.axes
+                .iter()
+                .map(|a| [a.point(-a.half_length), a.point(a.half_length)]),
+        );
+        self.stale = false;
+        self.builds += 1;
+    }
+
+    fn rod_candidates_from_tree(&mut self, rods: &RodsView) {
+        let half = 0.5 * self.skin;
+        for (i, axis) in rods.axes.iter().enumerate() {
+            if rods.present[i] {
+                let aabb = segment_aabb(axis, axis.radius + half);
+                if self
+                    .tree
+                    .update_partially_if_present(aabb, i as u32, 0.0)
+                    .is_none()
+                {
+                    self.tree.insert(aabb, i as u32);
+                }
+            } else if self.tree.leaf_node(i as u32).is_some() {
+                self.tree.remove(i as u32);
+            }
+        }
+        self.tree
+            .rebuild(&mut self.workspace, BvhBuildStrategy::Binned);
+        self.candidates.clear();
+        let candidates = &mut self.candidates;
+        self.tree
+            .traverse_bvtt_single_tree::<false>(&mut self.workspace, &mut |a, b| {
+                candidates.push((a.min(b), a.max(b)))
+            });
+        self.candidates.sort_unstable();
+        self.candidates.dedup();
+    }
+
+    /// Keeps the candidate rod pairs whose axes are closer than `r1 + r2 + skin`.
+    fn filter_rod_candidates(&mut self, rods: &RodsView) {
+        for &(i, j) in &self.candidates {
+            let (iu, ju) = (i as usize, j as usize);
+            if !(rods.present[iu] && rods.present[ju]) || !(rods.movable[iu] || rods.movable[ju]) {
+                continue;
+            }
+            let (a, b) = (&rods.axes[iu], &rods.axes[ju]);
+            let (s, t) = closest_axis_parameters(a, b);
+            let reach = a.radius + b.radius + self.skin;
+            if (a.point(s) - b.point(t)).length_squared() < reach * reach {
+                self.rod_pairs.push(RodPair {
+                    i,
+                    j,
+                    state: ContactState::default(),
+                });
+            }
+        }
+    }
+
+    fn build_wall_pairs<W: ListedWall>(&mut self, rods: &RodsView, walls: &[W], poses: &[Pose]) {
+        for i in 0..rods.axes.len() {
+            if !(rods.present[i] && rods.movable[i]) {
+                continue;
+            }
+            for (w, (wall, pose)) in walls.iter().zip(poses).enumerate() {
+                self.add_wall_features(rods, i, w as u32, wall, pose);
+            }
+        }
+        self.wall_pairs.sort_unstable_by_key(WallPair::key);
+    }
+
+    /// Lists the features of one wall that rod `i` grown by the skin touches.
+    fn add_wall_features<W: ListedWall>(
+        &mut self,
+        rods: &RodsView,
+        i: usize,
+        w: u32,
+        wall: &W,
+        pose: &Pose,
+    ) {
+        let local = to_local(&rods.axes[i], pose, self.skin);
+        let geometry = wall.geometry();
+        let pairs = &mut self.wall_pairs;
+        let mut add = |feature: Feature| {
+            if geometry.contact(feature, &local, 0.0).is_some() {
+                pairs.push(WallPair {
+                    rod: i as u32,
+                    wall: w,
+                    feature,
+                    state: ContactState::default(),
+                });
+            }
+        };
+        match wall.tree() {
+            Some(tree) => {
+                let aabb = segment_aabb(&local, local.radius);
+                for leaf in tree.intersect_aabb(&aabb) {
+                    add(geometry.feature(leaf));
+                }
+            }
+            None => geometry.features().for_each(&mut add),
+        }
+    }
+}
+
+/// A rod's axis in a wall's frame, with its radius grown by `grow` (m).
+pub fn to_local(axis: &RodAxis, pose: &Pose, grow: f64) -> RodAxis {
+    let inv = pose.inverse();
+    RodAxis {
+        center: inv.transform_point(axis.center),
+        axis: inv.rotation * axis.axis,
+        half_length: axis.half_length,
+        radius: axis.radius + grow,
+    }
+}
+
+/// The box around a segment grown by `grow` (m).
+fn segment_aabb(axis: &RodAxis, grow: f64) -> Aabb {
+    let (a, b) = (axis.point(-axis.half_length), axis.point(axis.half_length));
+    Aabb::new(
+        a.min(b) - Vector::splat(grow),
+        a.max(b) + Vector::splat(grow),
+    )
+}
+
+/// Copies the state of every pair of `old` (sorted by `key`) into the pair of `new` (sorted)
+/// with the same key.
+fn carry_states<P, K: Ord>(
+    old: &[P],
+    new: &mut [P],
+    key: impl Fn(&P) -> K,
+    state: impl Fn(&mut P) -> &mut ContactState,
+) where
+    P: Copy,
+{
+    let mut k = 0;
+    for pair in new.iter_mut() {
+        let target = key(pair);
+        while k < old.len() && key(&old[k]) < target {
+            k += 1;
+        }
+        if k < old.len() && key(&old[k]) == target {
+            let mut previous = old[k];
+            *state(pair) = *state(&mut previous);
+        }
+    }
+}

@@ -1,0 +1,543 @@
+//! [`DemPipeline`]: reads rod poses from rapier's sets, finds the DEM's contacts, applies the
+//! paper's contact forces to the bodies, and records every contact. Call
+//! [`DemPipeline::apply_forces`] before each `PhysicsPipeline::step`, and pass
+//! [`DemPipeline::hooks`] to that step.
+//!
+//! **Where the pairs come from.** By default ([`CandidateSource::NeighborList`]) the DEM keeps
+//! its own neighbour list ([`crate::neighbors`]) and rapier never sees a DEM pair: rods and
+//! DEM walls are put in collision group [`DEM_GROUP`] with a filter that excludes it, so the
+//! broad phase creates no pair between them (rods still meet every other collider of the app
+//! through rapier's contacts, and rapier's queries still see them). The first-stage path,
+//! [`CandidateSource::NarrowPhase`], takes the candidates from rapier's narrow phase instead,
+//! which visits every candidate pair each step to ask the hooks; it is kept for comparison.
+
+mod contacts;
+
+use crate::contact::geometry::RodAxis;
+use crate::contact::{
+    ContactEnd, ContactForces, ContactPattern, Junctions, LineLaw, PairConstants,
+};
+use crate::error::DemError;
+use crate::hooks::{DemHooks, StockHooks};
+use crate::material::{MaterialId, MaterialSet};
+use crate::neighbors::feature_tree;
+use crate::registry::{Entity, EntityKind, Registry};
+use crate::rod::{RodBuilder, RodShape};
+use crate::wall::{Feature, WallBuilder, WallGeometry, WallShape};
+use rapier3d_f64::dynamics::{IntegrationParameters, RigidBodyHandle, RigidBodySet};
+use rapier3d_f64::geometry::{ColliderHandle, ColliderSet, Group, InteractionGroups, NarrowPhase};
+use rapier3d_f64::math::{Pose, Vector};
+use rapier3d_f64::parry::partitioning::Bvh;
+use rapier3d_f64::pipeline::PhysicsHooks;
+
+/// The collision group of DEM colliders (rods and DEM walls) under the neighbour list: their
+/// filter excludes it, so rapier makes no pair of two DEM colliders; every other collider
+/// (whose filter includes all groups by default) still meets them.
+pub const DEM_GROUP: Group = Group::GROUP_32;
+
+/// Handle of a rod: its body and collider.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub struct RodHandle {
+    /// The rapier body.
+    pub body: RigidBodyHandle,
+    /// The capsule collider.
+    pub collider: ColliderHandle,
+    /// Index of the rod in insertion order.
+    pub index: usize,
+}
+
+/// Handle of a wall.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub struct WallHandle {
+    /// The wall's body: the fixed body [`DemPipeline::insert_wall`] made, or the parent of a
+    /// registered collider (`None` for a collider without a parent).
+    pub body: Option<RigidBodyHandle>,
+    /// The collider.
+    pub collider: ColliderHandle,
+    /// Index of the wall in registration order.
+    pub index: usize,
+}
+
+/// Where the DEM's candidate pairs come from.
+#[derive(
+    Clone, Copy, Debug, Default, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize,
+)]
+#[serde(rename_all = "snake_case")]
+pub enum CandidateSource {
+    /// The DEM's own Verlet list with a skin; rapier makes no DEM pair (the default).
+    #[default]
+    NeighborList,
+    /// Rapier's narrow-phase pair list, every pair visited each step (the first stage's path).
+    NarrowPhase,
+}
+
+/// Settings of the contact model.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DemSettings {
+    /// How line contacts turn eqs 4 / 13 into a force (default: the paper's fitted slope).
+    #[serde(default)]
+    pub line_law: LineLaw,
+    /// Whether the normal force may pull at the end of a contact (default: no).
+    #[serde(default)]
+    pub contact_end: ContactEnd,
+    /// How the point patterns meet (default: blended, see [`Junctions`]).
+    #[serde(default)]
+    pub junctions: Junctions,
+    /// Where candidate pairs come from (default: the neighbour list).
+    #[serde(default)]
+    pub candidates: CandidateSource,
+    /// Skin of the neighbour list, or the broad-phase margin of the narrow-phase path (m):
+    /// pairs are listed this far ahead of contact. Default: a quarter of the smallest rod
+    /// radius, set when the first rod is inserted.
+    #[serde(default, alias = "margin")]
+    pub skin: Option<f64>,
+}
+
+impl Default for DemSettings {
+    fn default() -> Self {
+        DemSettings {
+            line_law: LineLaw::default(),
+            contact_end: ContactEnd::NonTensile,
+            junctions: Junctions::default(),
+            candidates: CandidateSource::default(),
+            skin: None,
+        }
+    }
+}
+
+/// One active contact after a step.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ContactRecord {
+    /// First collider (the rod).
+    pub collider1: ColliderHandle,
+    /// Second collider (a rod or a wall).
+    pub collider2: ColliderHandle,
+    /// First body.
+    pub body1: RigidBodyHandle,
+    /// Second body (`None`: a wall collider without a parent body).
+    pub body2: Option<RigidBodyHandle>,
+    /// The rod's index.
+    pub rod1: u32,
+    /// The other body: a rod's index, or a wall's index and feature.
+    pub other: ContactOther,
+    /// Steps the contact has lasted before this one.
+    pub age: u32,
+    /// The contact's pattern, normal, overlap, forces.
+    pub forces: ContactForces,
+}
+
+/// The second body of a contact.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum ContactOther {
+    /// A rod, by index.
+    Rod(u32),
+    /// A wall, by index, and the feature touched.
+    Wall(u32, Feature),
+}
+
+impl ContactRecord {
+    /// The pattern.
+    pub fn pattern(&self) -> ContactPattern {
+        self.forces.pattern
+    }
+}
+
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct RodEntry {
+    pub handle: RodHandle,
+    pub shape: RodShape,
+    pub material: MaterialId,
+}
+
+#[derive(Clone, Debug)]
+pub(crate) struct WallEntry {
+    pub handle: WallHandle,
+    pub material: MaterialId,
+    pub geometry: WallGeometry,
+    pub tree: Option<Bvh>,
+    /// The collider's pose at the last list build.
+    pub built_pose: Pose,
+    /// Largest distance of a point of the wall from its frame's origin (m; 0: unbounded).
+    pub radius: f64,
+}
+
+/// The DEM stage of a rapier app.
+///
+/// ```no_run
+/// # use rapier_rods::prelude::*;
+/// # let (mut bodies, mut colliders) = (RigidBodySet::new(), ColliderSet::new());
+/// # let mut params = IntegrationParameters::default();
+/// # let (mut pipeline, mut islands, mut broad_phase, mut narrow_phase) = (PhysicsPipeline::new(), IslandManager::new(), DefaultBroadPhase::default(), NarrowPhase::new());
+/// # let (mut ij, mut mj, mut sb, mut ccd) = (ImpulseJointSet::new(), MultibodyJointSet::new(), SoftBodySet::new(), CCDSolver::new());
+/// let mut dem = DemPipeline::new(MaterialSet::paper());
+/// let brass = dem.materials().id("brass").unwrap();
+/// dem.insert_rod(RodBuilder::new(2e-3, 0.1, brass), &mut bodies, &mut colliders)?;
+/// dem.configure(&mut params, 1e-6);
+/// loop {
+///     dem.apply_forces(&params, &mut bodies, &colliders, &narrow_phase);
+///     pipeline.step(Vector::new(0.0, 0.0, -9.81), &params, &mut islands, &mut broad_phase,
+///         &mut narrow_phase, &mut bodies, &mut colliders, &mut ij, &mut mj, &mut sb,
+///         &mut ccd, &dem.hooks(), &());
+/// }
+/// # Ok::<(), rapier_rods::DemError>(())
+/// ```
+#[derive(Clone, Debug)]
+pub struct DemPipeline {
+    materials: MaterialSet,
+    settings: DemSettings,
+    constants: Vec<PairConstants>,
+    registry: Registry,
+    rods: Vec<RodEntry>,
+    walls: Vec<WallEntry>,
+    stage: contacts::ContactStage,
+    smallest_radius: f64,
+    stock_groups: bool,
+}
+
+impl DemPipeline {
+    /// A pipeline for these materials, with default settings.
+    pub fn new(materials: MaterialSet) -> Self {
+        Self::with_settings(materials, DemSettings::default())
+    }
+
+    /// A pipeline with explicit settings.
+    pub fn with_settings(materials: MaterialSet, settings: DemSettings) -> Self {
+        let constants = materials.constants_table(settings.contact_end);
+        DemPipeline {
+            materials,
+            settings,
+            constants,
+            registry: Registry::default(),
+            rods: Vec::new(),
+            walls: Vec::new(),
+            stage: contacts::ContactStage::default(),
+            smallest_radius: f64::INFINITY,
+            stock_groups: false,
+        }
+    }
+
+    /// The materials and pair table.
+    pub fn materials(&self) -> &MaterialSet {
+        &self.materials
+    }
+
+    /// The settings.
+    pub fn settings(&self) -> &DemSettings {
+        &self.settings
+    }
+
+    /// The constants of the laws between two materials.
+    pub fn pair_constants(&self, a: MaterialId, b: MaterialId) -> &PairConstants {
+        &self.constants[a.0 * self.materials.len() + b.0]
+    }
+
+    fn check_material(&self, id: MaterialId, what: &str) -> Result<(), DemError> {
+        if id.0 >= self.materials.len() {
+            return Err(DemError::invalid(
+                format!("{what}.material"),
+                id.0,
+                "is not a material of this pipeline",
+            ));
+        }
+        Ok(())
+    }
+
+    /// The collision groups of DEM colliders under the current candidate source.
+    fn dem_groups(&self) -> InteractionGroups {
+        if self.settings.candidates == CandidateSource::NeighborList && !self.stock_groups {
+            InteractionGroups::new(
+                DEM_GROUP,
+                Group::ALL.difference(DEM_GROUP),
+                Default::default(),
+            )
+        } else {
+            InteractionGroups::all()
+        }
+    }
+
+    /// Creates a rod's body and collider in the given sets and registers it.
+    pub fn insert_rod(
+        &mut self,
+        rod: RodBuilder,
+        bodies: &mut RigidBodySet,
+        colliders: &mut ColliderSet,
+    ) -> Result<RodHandle, DemError> {
+        let what = format!("rods[{}]", self.rods.len());
+        rod.validate(&what)?;
+        self.check_material(rod.material, &what)?;
+        let density = self.materials.get(rod.material).density;
+        let body = bodies.insert(rod.body());
+        let collider = colliders.insert_with_parent(
+            rod.collider(density).collision_groups(self.dem_groups()),
+            body,
+            bodies,
+        );
+        let index = self.rods.len();
+        let handle = RodHandle {
+            body,
+            collider,
+            index,
+        };
+        self.registry.insert(Entity {
+            collider,
+            body: Some(body),
+            material: rod.material,
+            kind: EntityKind::Rod {
+                shape: rod.shape,
+                index: index as u32,
+            },
+        });
+        self.rods.push(RodEntry {
+            handle,
+            shape: rod.shape,
+            material: rod.material,
+        });
+        self.stage.add_rod(
+            RodAxis {
+                center: rod.pose.translation,
+                axis: rod.pose.rotation * Vector::Z,
+                half_length: 0.5 * rod.shape.length,
+                radius: rod.shape.radius,
+            },
+            (rod.linvel, rod.angvel),
+        );
+        self.smallest_radius = self.smallest_radius.min(rod.shape.radius);
+        self.stage.list.invalidate();
+        Ok(handle)
+    }
+
+    /// Creates a wall's fixed body and collider and registers it.
+    pub fn insert_wall(
+        &mut self,
+        wall: WallBuilder,
+        bodies: &mut RigidBodySet,
+        colliders: &mut ColliderSet,
+    ) -> Result<WallHandle, DemError> {
+        let what = format!("walls[{}]", self.walls.len());
+        wall.validate(&what)?;
+        self.check_material(wall.material, &what)?;
+        let body = bodies.insert(wall.body());
+        let collider = colliders.insert_with_parent(wall.collider(), body, bodies);
+        self.register(collider, Some(body), wall.shape, wall.material, colliders)
+    }
+
+    /// Makes an existing half-space or cuboid collider a DEM wall of `material`: rods then
+    /// touch it with the paper's laws. The collider may have no parent (rapier's usual
+    /// ground) or a fixed or kinematic parent; a kinematic wall's velocity enters friction.
+    /// Under the neighbour list the collider's collision groups are set to [`DEM_GROUP`]
+    /// (memberships) and every other group (filter), so that rapier makes no pair of it and a
+    /// rod; it keeps meeting the app's other colliders.
+    pub fn register_wall(
+        &mut self,
+        collider: ColliderHandle,
+        bodies: &RigidBodySet,
+        colliders: &mut ColliderSet,
+        material: MaterialId,
+    ) -> Result<WallHandle, DemError> {
+        let what = format!("walls[{}]", self.walls.len());
+        self.check_material(material, &what)?;
+        let co = colliders.get(collider).ok_or_else(|| {
+            DemError::unknown(
+                format!("{what}.collider"),
+                format!("{collider:?}"),
+                "no such collider",
+            )
+        })?;
+        let shape = WallShape::of_collider(co).ok_or_else(|| {
+            DemError::unknown(
+                format!("{what}.collider"),
+                format!("{collider:?}"),
+                "a wall must be a half-space or a cuboid",
+            )
+        })?;
+        let body = co.parent();
+        if let Some(b) = body {
+            if bodies.get(b).is_none_or(|b| b.is_dynamic()) {
+                // The DEM treats walls as immovable and writes no reaction onto them.
+                return Err(DemError::unknown(
+                    format!("{what}.collider"),
+                    format!("{collider:?}"),
+                    "a wall's body must be fixed or kinematic",
+                ));
+            }
+        }
+        self.register(collider, body, shape, material, colliders)
+    }
+
+    fn register(
+        &mut self,
+        collider: ColliderHandle,
+        body: Option<RigidBodyHandle>,
+        shape: WallShape,
+        material: MaterialId,
+        colliders: &mut ColliderSet,
+    ) -> Result<WallHandle, DemError> {
+        let groups = self.dem_groups();
+        let co = &mut colliders[collider];
+        co.set_collision_groups(groups);
+        let pose = *co.position();
+        let index = self.walls.len();
+        let handle = WallHandle {
+            body,
+            collider,
+            index,
+        };
+        self.registry.insert(Entity {
+            collider,
+            body,
+            material,
+            kind: EntityKind::Wall {
+                index: index as u32,
+            },
+        });
+        let geometry = shape.geometry();
+        self.walls.push(WallEntry {
+            handle,
+            material,
+            tree: feature_tree(&geometry),
+            radius: geometry.radius(),
+            geometry,
+            built_pose: pose,
+        });
+        self.stage.list.invalidate();
+        Ok(handle)
+    }
+
+    /// The rods, in insertion order.
+    pub fn rods(&self) -> impl ExactSizeIterator<Item = (RodHandle, RodShape, MaterialId)> + '_ {
+        self.rods.iter().map(|r| (r.handle, r.shape, r.material))
+    }
+
+    /// Number of rods.
+    pub fn rod_count(&self) -> usize {
+        self.rods.len()
+    }
+
+    /// The walls, in registration order, with their materials.
+    pub fn walls(&self) -> impl ExactSizeIterator<Item = (WallHandle, MaterialId)> + '_ {
+        self.walls.iter().map(|w| (w.handle, w.material))
+    }
+
+    /// The contact features of wall `index`, in its collider's frame.
+    pub fn wall_geometry(&self, index: usize) -> Option<&WallGeometry> {
+        self.walls.get(index).map(|w| &w.geometry)
+    }
+
+    /// The hooks to pass to `PhysicsPipeline::step`.
+    pub fn hooks(&self) -> DemHooks<'_, ()> {
+        DemHooks {
+            registry: &self.registry,
+            inner: &(),
+        }
+    }
+
+    /// The hooks, forwarding every pair the DEM does not handle to your own `inner` hooks.
+    pub fn hooks_with<'a, H: PhysicsHooks>(&'a self, inner: &'a H) -> DemHooks<'a, H> {
+        DemHooks {
+            registry: &self.registry,
+            inner,
+        }
+    }
+
+    /// Hooks that run the same rods on rapier's own contacts instead (see [`StockHooks`]);
+    /// call [`DemPipeline::use_rapier_contacts`] first so that rapier sees the DEM's pairs.
+    pub fn stock_hooks(&self) -> StockHooks<'_> {
+        StockHooks {
+            registry: &self.registry,
+            materials: &self.materials,
+        }
+    }
+
+    /// Gives every DEM collider rapier's default collision groups, so that rapier's own
+    /// contacts act between rods and walls (the stock-rapier comparison).
+    pub fn use_rapier_contacts(&mut self, colliders: &mut ColliderSet) {
+        self.stock_groups = true;
+        for c in self
+            .rods
+            .iter()
+            .map(|r| r.handle.collider)
+            .chain(self.walls.iter().map(|w| w.handle.collider))
+        {
+            if let Some(co) = colliders.get_mut(c) {
+                co.set_collision_groups(InteractionGroups::all());
+            }
+        }
+    }
+
+    /// The skin of the neighbour list, or the broad-phase margin of the narrow-phase path (m).
+    pub fn skin(&self) -> f64 {
+        self.settings
+            .skin
+            .unwrap_or(if self.smallest_radius.is_finite() {
+                0.25 * self.smallest_radius
+            } else {
+                1e-3
+            })
+    }
+
+    /// Number of pairs (rod-rod and rod-wall feature) in the neighbour list.
+    pub fn neighbor_pairs(&self) -> usize {
+        self.stage.list.rod_pairs().len() + self.stage.list.wall_pairs().len()
+    }
+
+    /// How many times the neighbour list has been built.
+    pub fn list_builds(&self) -> u64 {
+        self.stage.list.builds()
+    }
+
+    /// Sets rapier's integration parameters for DEM stepping at `dt` (s): one substep (with
+    /// forces held over the step that is plain symplectic Euler), no CCD, no speed cap, and a
+    /// length unit and prediction distance at the rods' scale.
+    pub fn configure(&self, params: &mut IntegrationParameters, dt: f64) {
+        let unit = if self.smallest_radius.is_finite() {
+            2.0 * self.smallest_radius
+        } else {
+            1.0
+        };
+        params.dt = dt;
+        params.num_solver_iterations = 1;
+        params.max_ccd_substeps = 0;
+        params.length_unit = unit;
+        params.normalized_prediction_distance = self.skin() / unit;
+        params.normalized_max_linear_velocity = f64::MAX;
+    }
+
+    /// The contacts found by the last [`DemPipeline::apply_forces`].
+    pub fn contacts(&self) -> &[ContactRecord] {
+        &self.stage.records
+    }
+
+    /// Computes every DEM contact from the bodies' current poses and velocities and writes the
+    /// forces and torques onto the rods (resetting what the DEM wrote the step before).
+    /// Candidates come from the neighbour list (rebuilt when the displacement bound says so)
+    /// or from the narrow phase, as [`DemSettings::candidates`] says; nothing loops over all
+    /// pairs.
+    ///
+    /// A rod's user force and torque belong to the DEM while it has or just had contacts: add
+    /// forces of your own after this call, each step.
+    pub fn apply_forces(
+        &mut self,
+        params: &IntegrationParameters,
+        bodies: &mut RigidBodySet,
+        colliders: &ColliderSet,
+        narrow_phase: &NarrowPhase,
+    ) {
+        let skin = self.skin();
+        let source = self.settings.candidates;
+        let ctx = contacts::StageContext {
+            rods: &self.rods,
+            walls: &mut self.walls,
+            constants: &self.constants,
+            materials: self.materials.len(),
+            registry: &self.registry,
+            settings: crate::contact::LawSettings {
+                line_law: self.settings.line_law,
+                junctions: self.settings.junctions,
+                dt: params.dt,
+            },
+        };
+        self.stage
+            .run(ctx, skin, source, bodies, colliders, narrow_phase);
+    }
+}
