@@ -60,7 +60,7 @@ pub mod run;
 pub mod scene;
 mod serde_vec;
 pub mod timestep;
-mod wall;
+pub mod wall;
 mod world;
 
 pub use error::DemError;

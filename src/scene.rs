@@ -62,7 +62,7 @@
 //! # Ok::<(), rapier_rods::scene::SceneError>(())
 //! ```
 
-use crate::contact::geometry::{rod_face_contact, rod_rod_contact, Face, RodAxis};
+use crate::contact::geometry::{rod_rod_contact, RodAxis};
 use crate::contact::stiffness::DEFAULT_MAX_LINE_LOAD;
 use crate::contact::{ContactEnd, LineLaw};
 use crate::contact::{Junctions, TangentialModel};
@@ -1063,9 +1063,6 @@ impl Scene {
         let tolerance = format!("(tolerance {INITIAL_OVERLAP_TOLERANCE:e} m)");
         for (i, a) in axes.iter().enumerate() {
             for p in planes {
-                if rod_face_contact(a, &Face::plane(p.point, p.normal)).is_none() {
-                    continue;
-                }
                 // The deepest point of a spherocylinder is a cap's: r below the lower end.
                 let h = a.half_length * a.axis.dot(p.normal).abs();
                 let overlap = a.radius - ((a.center - p.point).dot(p.normal) - h);

@@ -7,7 +7,6 @@ mod common;
 use common::*;
 use rapier_rods::contact::stiffness::inclined_cylinder_factor;
 use rapier_rods::prelude::*;
-use std::f64::consts::PI;
 
 const DELTA: f64 = 1e-6;
 const NU: f64 = 0.35;
@@ -20,19 +19,6 @@ fn single_contact(w: &mut RodWorld, first: RodHandle) -> (ContactRecord, Vector)
     let c = w.contacts()[0];
     assert_eq!(c.body1, first.body);
     (c, w.rod_body(first).user_force())
-}
-
-/// Eq 4 slope by hand: least squares through the origin over P in (0, 10 N/m × L].
-fn line_k(length: f64, r_eff: f64, inv_e_sum: f64) -> f64 {
-    let (mut spd, mut sdd) = (0.0, 0.0);
-    for i in 1..=200 {
-        let p = 10.0 * length * i as f64 / 200.0;
-        let w = (4.0 * r_eff * p * inv_e_sum / (PI * length)).sqrt();
-        let d = p / (PI * length) * inv_e_sum * (1.8864 + (length / (2.0 * w)).ln());
-        spd += p * d;
-        sdd += d * d;
-    }
-    spd / sdd
 }
 
 fn compliance(e: f64) -> f64 {

@@ -62,6 +62,11 @@ fn fig6() {
 }
 
 #[test]
+fn force_map() {
+    check("force_map");
+}
+
+#[test]
 fn restitution() {
     check("restitution");
 }

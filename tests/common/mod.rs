@@ -33,3 +33,89 @@ pub fn world_with(
 pub fn rel(a: f64, b: f64) -> f64 {
     ((a - b) / b).abs()
 }
+
+use rapier_rods::contact::geometry::{rod_rod_contact, RodAxis};
+use rapier_rods::contact::stiffness::{effective_modulus, line_fit_half_width};
+use rapier_rods::contact::{
+    contact_forces, ContactPattern, ContactState, Junctions, Kinematics, LawSettings, LineLaw,
+    PairConstants,
+};
+
+/// The constants of two bodies of one material at rest: no damping, no friction.
+pub fn elastic_pair(e: f64, nu: f64) -> PairConstants {
+    let mut materials = MaterialSet::new();
+    let id = materials
+        .insert("m", Material::new(e, nu, 1000.0).unwrap())
+        .unwrap();
+    materials
+        .set_default_pair(PairProperties::new(0.0, 1.0))
+        .unwrap();
+    let c = materials.constants_table(rapier_rods::contact::ContactEnd::NonTensile)
+        [id.0 * materials.len() + id.0];
+    assert_eq!(c.e_star, effective_modulus(e, nu, e, nu));
+    c
+}
+
+/// A rod axis of the paper's size.
+pub fn paper_rod(center: Vector, axis: Vector) -> RodAxis {
+    RodAxis {
+        center,
+        axis: axis.normalize(),
+        half_length: 0.5 * L,
+        radius: R,
+    }
+}
+
+/// The normal force (N) and pattern of rod `a` on rod `b`, both at rest, under `junctions`,
+/// with the default fitted line law; `None` if they do not touch.
+pub fn static_rod_force(
+    a: &RodAxis,
+    b: &RodAxis,
+    pair: &PairConstants,
+    junctions: Junctions,
+) -> Option<(ContactPattern, f64)> {
+    let law = LineLaw::default();
+    let reduced = a.radius * b.radius / (a.radius + b.radius);
+    let contact = rod_rod_contact(
+        a,
+        b,
+        junctions,
+        line_fit_half_width(reduced, pair.e_star, law),
+    )?;
+    let body = |c: Vector| Kinematics {
+        inv_mass: 1.0 / 0.0126,
+        inv_inertia: Matrix::from_diagonal(Vector::splat(1e4)),
+        ..Kinematics::immovable(c)
+    };
+    let settings = LawSettings {
+        line_law: law,
+        junctions,
+        dt: 1e-7,
+    };
+    let f = contact_forces(
+        &contact,
+        &body(a.center),
+        &body(b.center),
+        pair,
+        &settings,
+        None,
+        &mut ContactState::default(),
+    )?;
+    Some((f.pattern, f.normal_force))
+}
+
+/// Eq 4 / eq 13 slope by hand (the paper's eq 5 k, Figs 4-5): least squares through the
+/// origin over P in (0, 10 N/m × L], for contact length `length`, effective radius `r_eff`
+/// and `inv_e_sum` = Σ (1-ν²)/E (eq 4; eq 13 has 2(1-ν²)/E).
+pub fn line_k(length: f64, r_eff: f64, inv_e_sum: f64) -> f64 {
+    let pi = std::f64::consts::PI;
+    let (mut spd, mut sdd) = (0.0, 0.0);
+    for i in 1..=200 {
+        let p = 10.0 * length * i as f64 / 200.0;
+        let w = (4.0 * r_eff * p * inv_e_sum / (pi * length)).sqrt();
+        let d = p / (pi * length) * inv_e_sum * (1.8864 + (length / (2.0 * w)).ln());
+        spd += p * d;
+        sdd += d * d;
+    }
+    spd / sdd
+}

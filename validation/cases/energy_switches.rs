@@ -4,6 +4,7 @@
 
 use super::{num, series, CaseReport, Check, Ctx, Rng, Row};
 use rapier_rods::contact::geometry::{closest_axis_parameters, RodAxis};
+use rapier_rods::contact::Junctions;
 use rapier_rods::prelude::*;
 use std::collections::HashMap;
 
@@ -35,6 +36,10 @@ struct Episode {
 }
 
 /// Random rods in a cube of side `side` (m), without overlap (clearance 0.2 r).
+pub fn place_for_debug(rng: &mut Rng, n: usize, side: f64) -> Vec<(Vector, Vector)> {
+    place(rng, n, side)
+}
+
 fn place(rng: &mut Rng, n: usize, side: f64) -> Vec<(Vector, Vector)> {
     let mut rods: Vec<RodAxis> = Vec::new();
     let clearance = 0.2 * R;
@@ -73,12 +78,42 @@ fn place(rng: &mut Rng, n: usize, side: f64) -> Vec<(Vector, Vector)> {
     rods.iter().map(|r| (r.center, r.axis)).collect()
 }
 
-/// Runs the case.
+/// Runs the case: the same box under the paper's junctions and under the blended ones.
 pub fn run(ctx: &Ctx) -> CaseReport {
     let mut rep = CaseReport::new(
         "energy_switches",
-        "Rods in a closed box, e = 1, μ = 0: energy drift, patterns met, force jumps at pattern switches",
+        "Rods in a closed box, e = 1, μ = 0: energy drift under the paper's pattern switches and the blended junctions, patterns met, force jumps",
     );
+    let mut curves = Vec::new();
+    for (i, (junctions, name, bound)) in [
+        (Junctions::Paper, "paper switches", None),
+        (Junctions::Blended, "blended junctions", Some(0.005)),
+    ]
+    .into_iter()
+    .enumerate()
+    {
+        let points = simulate(ctx, junctions, name, bound, &mut rep);
+        curves.push(series(name, i, false, points));
+    }
+    rep.plot(
+        ctx,
+        "energy_switches.png",
+        "Relative change of the total energy (kinetic + elastic) of the rods in the box against time, under the paper's pattern switches and under the blended junctions.",
+        ("Rods in a closed box, e = 1, μ = 0", "time t (ms)", "(E - E0)/E0 (%)"),
+        &curves,
+    );
+    rep
+}
+
+/// One run of the box; its rows go into `rep` labelled `name`, the drift gated by `bound`
+/// (report only if `None`); returns the energy curve.
+fn simulate(
+    ctx: &Ctx,
+    junctions: Junctions,
+    name: &str,
+    bound: Option<f64>,
+    rep: &mut CaseReport,
+) -> Vec<(f64, f64)> {
     let (n, duration, side) = if ctx.fast {
         (20, 0.02, 0.018)
     } else {
@@ -90,7 +125,13 @@ pub fn run(ctx: &Ctx) -> CaseReport {
         .unwrap();
     let acrylic = materials.id("acrylic").unwrap();
     let abs = materials.id("abs").unwrap();
-    let mut w = RodWorld::new(materials);
+    let mut w = RodWorld::with_settings(
+        materials,
+        DemSettings {
+            junctions,
+            ..Default::default()
+        },
+    );
     w.set_gravity(Vector::ZERO);
     for i in 0..3 {
         let mut nrm = Vector::ZERO;
@@ -214,45 +255,58 @@ pub fn run(ctx: &Ctx) -> CaseReport {
     for (_, ep) in episodes.drain() {
         finish(ep, &mut max_switch, &mut max_same);
     }
-    rep.push(
-        Row::new(
-            format!(
-                "largest |E(t) - E(0)| / E(0) over {} s, E = kinetic + elastic",
-                num(duration)
-            ),
-            drift,
-            0.01,
-            Check::AtMost,
-        )
-        .src("e = 1, μ = 0: energy conserved"),
+    let drift_row = format!(
+        "{name}: largest |E(t) - E(0)| / E(0) over {} s, E = kinetic + elastic",
+        num(duration)
     );
+    rep.push(match bound {
+        Some(b) => {
+            Row::new(drift_row, drift, b, Check::AtMost).src("e = 1, μ = 0: energy conserved")
+        }
+        None => Row::report(drift_row, drift),
+    });
     rep.push(Row::report(
-        "same, with the energy change of the steps where a contact changed pattern taken out",
+        format!(
+            "{name}: {}",
+            "same, with the energy change of the steps where a contact changed pattern taken out"
+        ),
         drift_without_switches,
     ));
     let e_end = w.kinetic_energy() + w.elastic_energy();
-    rep.push(Row::report("final (E - E(0)) / E(0)", e_end / e0 - 1.0));
     rep.push(Row::report(
-        "energy change summed over steps where a contact changed pattern, / E(0)",
+        format!("{name}: {}", "final (E - E(0)) / E(0)"),
+        e_end / e0 - 1.0,
+    ));
+    rep.push(Row::report(
+        format!(
+            "{name}: {}",
+            "energy change summed over steps where a contact changed pattern, / E(0)"
+        ),
         de_switch / e0,
     ));
     rep.push(Row::report(
-        "energy change summed over the other steps with a rod on a wall loaded on its generator and a cap at once, / E(0)",
+        format!("{name}: {}", "energy change summed over the other steps with a rod on a wall loaded on its generator and a cap at once, / E(0)"),
         de_shared / e0,
     ));
     rep.push(Row::report(
-        "energy change summed over the other steps where a contact began or ended, / E(0)",
+        format!(
+            "{name}: {}",
+            "energy change summed over the other steps where a contact began or ended, / E(0)"
+        ),
         de_onset / e0,
     ));
     rep.push(Row::report(
-        "energy change summed over all other steps, / E(0)",
+        format!(
+            "{name}: {}",
+            "energy change summed over all other steps, / E(0)"
+        ),
         de_other / e0,
     ));
     let mut occurred = Vec::new();
     let mut missing = Vec::new();
     for p in ContactPattern::ALL {
         rep.push(Row::report(
-            format!("{}: contacts (episodes)", p.name()),
+            format!("{name}: {}: contacts (episodes)", p.name()),
             episodes_per_pattern[p.index()] as f64,
         ));
         if steps_per_pattern[p.index()] > 0 {
@@ -262,28 +316,40 @@ pub fn run(ctx: &Ctx) -> CaseReport {
         }
     }
     rep.push(Row::report(
-        "patterns that occurred (of 6)",
+        format!("{name}: {}", "patterns that occurred (of 6)"),
         occurred.len() as f64,
     ));
     rep.push(Row::report(
-        "largest |ΔF| between steps / peak F of the contact, pattern switching",
+        format!(
+            "{name}: {}",
+            "largest |ΔF| between steps / peak F of the contact, pattern switching"
+        ),
         max_switch,
     ));
     rep.push(Row::report(
-        "largest |ΔF| between steps / peak F of the contact, same pattern",
+        format!(
+            "{name}: {}",
+            "largest |ΔF| between steps / peak F of the contact, same pattern"
+        ),
         max_same,
     ));
     rep.push(Row::report(
-        "largest |ΔF| / max(F, F_prev), pattern switching",
+        format!(
+            "{name}: {}",
+            "largest |ΔF| / max(F, F_prev), pattern switching"
+        ),
         max_switch_raw,
     ));
     rep.push(Row::report(
-        "largest |ΔF| / max(F, F_prev), same pattern (includes the first steps of a contact)",
+        format!(
+            "{name}: {}",
+            "largest |ΔF| / max(F, F_prev), same pattern (includes the first steps of a contact)"
+        ),
         max_same_raw,
     ));
     let mut table =
         format!(
-        "{n} acrylic rods (r = {} mm, L = {} mm) in an ABS box of side {} mm, speeds 0.5 m/s in \
+        "**{name}.** {n} acrylic rods (r = {} mm, L = {} mm) in an ABS box of side {} mm, speeds 0.5 m/s in \
          random directions, no spin, step {} s, {} s simulated.\n\n\
          Patterns that occurred: {}; not met: {}.\n\n\
          | pattern | contacts | contact-steps |\n|---|---:|---:|\n",
@@ -318,12 +384,5 @@ pub fn run(ctx: &Ctx) -> CaseReport {
         ));
     }
     rep.notes.push(table);
-    rep.plot(
-        ctx,
-        "energy_switches.png",
-        "Relative change of the total energy (kinetic + elastic) of the rods in the box against time.",
-        ("Rods in a closed box, e = 1, μ = 0", "time t (ms)", "(E - E0)/E0 (%)"),
-        &[series("kinetic + elastic", 0, false, energy_pts)],
-    );
-    rep
+    energy_pts
 }

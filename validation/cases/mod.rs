@@ -14,6 +14,7 @@ pub mod convergence;
 pub mod energy_switches;
 pub mod fig4_fig5;
 pub mod fig6;
+pub mod force_map;
 pub mod incline;
 pub mod restitution;
 pub mod rotation;
@@ -499,6 +500,7 @@ pub fn all() -> Vec<(&'static str, CaseFn)> {
     vec![
         ("fig4_fig5", fig4_fig5::run as CaseFn),
         ("fig6", fig6::run),
+        ("force_map", force_map::run),
         ("restitution", restitution::run),
         ("chung_ooi", chung_ooi::run),
         ("incline", incline::run),

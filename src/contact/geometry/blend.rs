@@ -40,12 +40,32 @@ pub enum Junctions {
     Paper,
     /// The laws blended across each junction over the extent of the contact patch: eq 14's
     /// ellipse semi-axis where it runs onto a cap, the Hertz patch diameter between eq 11 and
-    /// eq 10, half the parallel switch ratio between eq 14 and the line law.
+    /// eq 10, half the parallel switch ratio between eq 14 and the line law. The patches are
+    /// sized at a fixed reference overlap, [`BLEND_OVERLAP`] times the effective radius,
+    /// rather than at the contact's own: a blend weight that changed with the overlap would
+    /// make the stiffness change during an impact that does not move along the surfaces,
+    /// and the stored energy `(2/5) F δ` of a Hertz law would no longer be the work done.
     #[default]
     Blended,
 }
 
+/// The reference overlap of the blends, relative to the effective radius R* of the pair:
+/// 1e-3 R*, the order of the overlaps of impacts at 0.1-1 m/s between the paper's materials
+/// (1e-7 to 1e-5 m on rods of r = 1-2 mm).
+pub const BLEND_OVERLAP: f64 = 1e-3;
+
 impl Junctions {
+    /// The overlap (m) at which the patch sizes of the blends are taken, for a contact of
+    /// overlap `overlap` and effective radius `reduced` (m): the contact's own under the
+    /// paper's switches (the switch rule is the ellipse at that overlap), the reference
+    /// overlap when blended.
+    pub fn sizing_overlap(self, overlap: f64, reduced: f64) -> f64 {
+        match self {
+            Junctions::Paper => overlap,
+            Junctions::Blended => BLEND_OVERLAP * reduced,
+        }
+    }
+
     /// Weight of the parallel (line) regime at `ratio`, the Hertz ellipse's major axis over
     /// the common stretch of the two rods (the paper switch is at 1).
     pub fn parallel_weight(self, ratio: f64) -> f64 {

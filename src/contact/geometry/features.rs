@@ -96,6 +96,15 @@ impl Face {
         })
     }
 
+    /// How far (m) `p` projects inside the polygon: the smallest distance to its sides
+    /// (negative outside, infinite for an unbounded plane).
+    pub fn inside_distance(&self, p: Vector) -> f64 {
+        self.sides()
+            .iter()
+            .map(|e| (p - e.point).dot(e.inward))
+            .fold(f64::INFINITY, f64::min)
+    }
+
     /// The stretch `[lo, hi]` of the rod's axis parameters (within `[-L/2, L/2]`) whose points
     /// project into the polygon, or `None`.
     pub fn clip(&self, rod: &RodAxis) -> Option<(f64, f64)> {

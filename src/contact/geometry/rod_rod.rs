@@ -74,7 +74,7 @@ pub fn rod_rod_contact(
     if a.half_length == 0.0 || b.half_length == 0.0 {
         // A sphere: only caps touch it. On a rod it meets the rod's cylinder (eq 11) or, past
         // the cylinder's end, its cap (eq 10).
-        let patch = patch_of_cap(reduced, overlap);
+        let patch = patch_of_cap(reduced, junctions.sizing_overlap(overlap, reduced));
         let cap_a = if a.half_length == 0.0 {
             1.0
         } else {
@@ -105,7 +105,12 @@ pub fn rod_rod_contact(
             weights.stiffness / weights.total,
         ));
     }
+    // Eq 14 holds while its ellipse, at the contact's overlap, fits on the common stretch
+    // (validity); the junction blends size the patch at the reference overlap instead (see
+    // `Junctions::Blended`), so that their weights do not change with the overlap.
+    let sizing = junctions.sizing_overlap(overlap, reduced);
     let semi_axis = crossed_cylinder_major_semi_axis(a.radius, b.radius, angle, overlap);
+    let patch = crossed_cylinder_major_semi_axis(a.radius, b.radius, angle, sizing);
     let bisector_stretch = bisector_overlap(a, b, cos);
     let ratio = if bisector_stretch > 0.0 {
         2.0 * semi_axis / bisector_stretch
@@ -118,17 +123,26 @@ pub fn rod_rod_contact(
     let mut crossed = Weights::default();
     if parallel < 1.0 {
         let (room_a, room_b) = crossing_room(a, b, cos);
-        let w_a = junctions.cap_weight(room_a, semi_axis, at_end_a);
-        let w_b = junctions.cap_weight(room_b, semi_axis, at_end_b);
+        let w_a = junctions.cap_weight(room_a, patch, at_end_a);
+        let w_b = junctions.cap_weight(room_b, patch, at_end_b);
         let g14 = inclined_cylinder_stiffness(a.radius, b.radius, 1.0, angle);
+        let w = 1.0 - parallel;
         crossed.add(
             ContactPattern::InclinedCylinders,
-            (1.0 - w_a) * (1.0 - w_b),
+            w * (1.0 - w_a) * (1.0 - w_b),
             g14,
         );
-        crossed.add(ContactPattern::CapCylinder, w_a * (1.0 - w_b), g11_a_on_b);
-        crossed.add(ContactPattern::CapCylinder, (1.0 - w_a) * w_b, g11_b_on_a);
-        crossed.add(ContactPattern::CapCap, w_a * w_b, g10);
+        crossed.add(
+            ContactPattern::CapCylinder,
+            w * w_a * (1.0 - w_b),
+            g11_a_on_b,
+        );
+        crossed.add(
+            ContactPattern::CapCylinder,
+            w * (1.0 - w_a) * w_b,
+            g11_b_on_a,
+        );
+        crossed.add(ContactPattern::CapCap, w * w_a * w_b, g10);
     }
 
     // The parallel regime: the line law where the loaded stretch is a line, else the point law
@@ -155,7 +169,7 @@ pub fn rod_rod_contact(
         let gap_weight = match junctions {
             Junctions::Paper => f64::from(u8::from(at_end_a && at_end_b)),
             Junctions::Blended => {
-                super::blend::smoothstep(-stretch / (2.0 * patch_of_cap(reduced, overlap)))
+                super::blend::smoothstep(-stretch / (2.0 * patch_of_cap(reduced, sizing)))
             }
         };
         let w = parallel * (1.0 - validity);

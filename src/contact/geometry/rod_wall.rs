@@ -20,7 +20,7 @@
 //! blends them by the loaded length. **Vertex.** The deepest point of the axis part in the
 //! vertex's region carries eq 9.
 
-use super::blend::line_validity;
+use super::blend::{line_validity, smoothstep, BLEND_OVERLAP};
 use super::features::{Edge, Face, Vertex};
 use super::segment::{line_profile, line_profile_3, RodAxis};
 use super::{Contact, LinePart, PointPart};
@@ -42,7 +42,22 @@ pub fn rod_face_contact(rod: &RodAxis, face: &Face) -> Option<Contact> {
     if z_center - h * dz.abs() >= r {
         return None;
     }
-    let (s0, s1) = face.clip(rod)?;
+    let (mut s0, mut s1) = face.clip(rod)?;
+    // only the part of the axis in front of the face touches it: a rod behind a one-sided face
+    // is on the far side of the wall (inside a solid box, across the bottom face)
+    if dz != 0.0 {
+        let crossing = -z_center / dz;
+        if dz > 0.0 {
+            s0 = s0.max(crossing);
+        } else {
+            s1 = s1.min(crossing);
+        }
+        if s1 < s0 {
+            return None;
+        }
+    } else if z_center < 0.0 {
+        return None;
+    }
     let cos_tilt = (1.0 - dz * dz).max(0.0).sqrt();
     let height = |s: f64| z_center + s * dz;
     // the generator's penetration, and its offset from the axis
@@ -72,7 +87,7 @@ pub fn rod_face_contact(rod: &RodAxis, face: &Face) -> Option<Contact> {
         }
         let s = if i == 0 { -h } else { h };
         let end = rod.point(s);
-        if !face.contains(end) {
+        if !face.contains(end) || height(s) < 0.0 {
             continue;
         }
         let outward = if i == 0 { -rod.axis } else { rod.axis };
@@ -84,12 +99,17 @@ pub fn rod_face_contact(rod: &RodAxis, face: &Face) -> Option<Contact> {
         } else {
             (generator(s), end + down * r)
         };
-        if depth > 0.0 {
+        // Near the polygon's side the cap's patch runs over the side, where the edge beyond
+        // carries the same spot (its deepest point is at the side, as deep): the cap fades out
+        // over its patch radius, sized at the reference overlap, so the two are never counted
+        // twice and the force is continuous as the end crosses the side.
+        let weight = smoothstep(face.inside_distance(end) / cap_patch(r));
+        if depth > 0.0 && weight > 0.0 {
             *part = Some(PointPart {
                 point: deepest + normal * (0.5 * depth),
                 overlap: depth,
                 stiffness_per_modulus: k9,
-                weight: 1.0,
+                weight,
             });
         }
     }
@@ -114,6 +134,12 @@ pub fn rod_face_contact(rod: &RodAxis, face: &Face) -> Option<Contact> {
         line,
         points,
     })
+}
+
+/// The radius (m) of a cap's Hertz patch on a wall at the blends' reference overlap:
+/// `sqrt(r δ_ref)`, `δ_ref` = [`BLEND_OVERLAP`] r.
+fn cap_patch(r: f64) -> f64 {
+    r * BLEND_OVERLAP.sqrt()
 }
 
 /// Contact of a rod with an edge, or `None`. `line_half_width` (m) is the smallest half-width
