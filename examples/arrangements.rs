@@ -3,8 +3,8 @@
 //!
 //! `cargo run --release --example arrangements`
 
-use rapier_rods::output::{plot_snapshots, RodOutline};
-use rapier_rods::scene::Scene;
+use rapier_rods::app::output::{plot_snapshots, RodOutline};
+use rapier_rods::app::scene::Scene;
 use std::path::Path;
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {

@@ -6,8 +6,8 @@
 //! `cargo run --release --example chute [-- SCENE.json ...]` (default: arrangement A, brass
 //! and acrylic).
 
-use rapier_rods::run::{run_scene, write_comparison, LabelledRun, RunOptions};
-use rapier_rods::scene::Scene;
+use rapier_rods::app::run::{run_scene, write_comparison, LabelledRun, RunOptions};
+use rapier_rods::app::scene::Scene;
 use rapier_rods::ContactModel;
 use std::path::{Path, PathBuf};
 

@@ -47,17 +47,16 @@
 //! densities in [`Material`], friction and restitution defaults in [`PairProperties`], the
 //! time step in [`timestep`].
 
+#[cfg(feature = "app")]
+pub mod app;
 pub mod contact;
 mod error;
 mod hooks;
 mod material;
 pub mod neighbors;
-pub mod output;
 mod pipeline;
 mod registry;
 mod rod;
-pub mod run;
-pub mod scene;
 mod serde_vec;
 pub mod timestep;
 pub mod wall;

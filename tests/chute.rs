@@ -1,8 +1,8 @@
 //! The chute runner: a short run writes every file with consistent content, and single rods
 //! on the 30° chute follow the analytic sliding and rolling solutions.
 
-use rapier_rods::run::{run_scene, RunOptions};
-use rapier_rods::scene::Scene;
+use rapier_rods::app::run::{run_scene, RunOptions};
+use rapier_rods::app::scene::Scene;
 use rapier_rods::RodShape;
 use rapier_rods::{ContactModel, Material};
 use std::path::Path;

@@ -1,12 +1,12 @@
 //! Scene files: every bad input is refused with the field and the value named, a scene
 //! round-trips through JSON, and the shipped scenes load, validate and build.
 
-use rapier_rods::contact::geometry::{rod_rod_contact, RodAxis};
-use rapier_rods::prelude::Vector;
-use rapier_rods::scene::{
+use rapier_rods::app::scene::{
     MaterialProps, MaterialSpec, PairSpec, RodSpec, Scene, SceneError, TimeStep, WallSpec,
     INITIAL_OVERLAP_TOLERANCE,
 };
+use rapier_rods::contact::geometry::{rod_rod_contact, RodAxis};
+use rapier_rods::prelude::Vector;
 use std::path::{Path, PathBuf};
 
 const R: f64 = 1.98e-3;
@@ -559,7 +559,7 @@ fn dem_settings_reach_the_world() {
         rapier_rods::prelude::ContactEnd::Tensile
     );
     let mut s = base();
-    s.dem.line_law = rapier_rods::scene::LineLawSpec::Fitted { max_line_load: 0.0 };
+    s.dem.line_law = rapier_rods::app::scene::LineLawSpec::Fitted { max_line_load: 0.0 };
     assert_contains(&build_error(&s), &["dem.line_law.fitted.max_line_load = 0"]);
 }
 

@@ -17,7 +17,7 @@
 mod cases;
 
 use cases::{crate_root, CaseReport, Ctx};
-use rapier_rods::output::write_atomic;
+use rapier_rods::app::output::write_atomic;
 use std::path::PathBuf;
 use std::time::Instant;
 

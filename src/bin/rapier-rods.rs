@@ -1,8 +1,8 @@
 //! The rapier-rods command line: run a scene, compare scenes and contact laws, print the laws.
 
 use clap::{Parser, Subcommand, ValueEnum};
-use rapier_rods::run::{run_scene, write_comparison, LabelledRun, RunOptions};
-use rapier_rods::scene::Scene;
+use rapier_rods::app::run::{run_scene, write_comparison, LabelledRun, RunOptions};
+use rapier_rods::app::scene::Scene;
 use rapier_rods::{ContactModel, RodWorld, TimeStepReport};
 use serde_json::{json, Map, Value};
 use std::path::{Path, PathBuf};

@@ -10,8 +10,8 @@
 
 use super::theory::{self, contact_velocity_1, ImpactBody, Mat, Planar};
 use super::{num, series, CaseReport, Check, Ctx, ImpactTrace, Row};
+use rapier_rods::app::output::Series;
 use rapier_rods::contact::TangentialModel;
-use rapier_rods::output::Series;
 use rapier_rods::prelude::*;
 
 /// Points of a plotted line.

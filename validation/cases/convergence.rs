@@ -2,7 +2,7 @@
 //! free rod's x over time at the automatic step Δt, Δt/2 and Δt/4.
 
 use super::{crate_root, num, series, CaseReport, Check, Ctx, Row};
-use rapier_rods::scene::Scene;
+use rapier_rods::app::scene::Scene;
 
 /// x of every free rod at every sample, for the step `auto * factor`; and the step.
 fn run_scene(

@@ -21,7 +21,7 @@ pub mod rotation;
 pub mod stock_vs_paper;
 pub mod theory;
 
-use rapier_rods::output::{palette, plot_lines, plot_panels, Series};
+use rapier_rods::app::output::{palette, plot_lines, plot_panels, Series};
 use std::path::{Path, PathBuf};
 
 /// How a case is run.

@@ -901,7 +901,7 @@ pub fn plot_snapshots(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::output::{list_dir, test_dir};
+    use crate::app::output::{list_dir, test_dir};
 
     const PNG_SIGNATURE: [u8; 8] = [0x89, b'P', b'N', b'G', 0x0D, 0x0A, 0x1A, 0x0A];
 

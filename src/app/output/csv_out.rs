@@ -169,7 +169,7 @@ pub fn write_contacts_csv(path: &Path, rows: &[ContactSample]) -> Result<(), Out
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::output::{list_dir, test_dir};
+    use crate::app::output::{list_dir, test_dir};
 
     fn rod_sample(i: usize) -> RodSample {
         RodSample {

@@ -52,14 +52,14 @@
 //! ```
 //!
 //! ```no_run
-//! use rapier_rods::scene::Scene;
+//! use rapier_rods::app::scene::Scene;
 //! let scene = Scene::load(std::path::Path::new("scenes/chute_brass_a.json"))?;
 //! let mut built = scene.build()?;
 //! for w in &built.warnings {
 //!     eprintln!("warning: {w}");
 //! }
 //! built.world.advance(scene.duration);
-//! # Ok::<(), rapier_rods::scene::SceneError>(())
+//! # Ok::<(), rapier_rods::app::scene::SceneError>(())
 //! ```
 
 use crate::contact::geometry::{rod_rod_contact, RodAxis};

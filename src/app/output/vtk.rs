@@ -301,7 +301,7 @@ fn pvd_path(dir: &Path) -> PathBuf {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::output::{list_dir, test_dir};
+    use crate::app::output::{list_dir, test_dir};
 
     fn rods(n: usize) -> Vec<RodPose> {
         (0..n)

@@ -3,13 +3,13 @@
 //! `x_history.png`, `snapshots.png`, `vtk/`). Every file is written whole (temporary name,
 //! then rename).
 
-use crate::contact::geometry::RodAxis;
-use crate::output::{
+use crate::app::output::{
     self, plot_lines, plot_snapshots, write_contacts_csv, write_trajectory_csv, write_vtk_series,
     ContactSample, OutputError, RodOutline, RodPose, RodSample, Series,
 };
+use crate::app::scene::{BuiltScene, Scene, SceneError};
+use crate::contact::geometry::RodAxis;
 use crate::pipeline::RodHandle;
-use crate::scene::{BuiltScene, Scene, SceneError};
 use crate::world::{ContactModel, RodWorld};
 use rapier3d_f64::geometry::ColliderHandle;
 use rapier3d_f64::math::Vector;

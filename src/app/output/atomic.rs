@@ -133,7 +133,7 @@ pub fn write_atomic_png(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::output::{list_dir, test_dir};
+    use crate::app::output::{list_dir, test_dir};
 
     #[test]
     fn success_leaves_only_the_file() {

@@ -1,0 +1,7 @@
+//! The application layer (feature `app`, on by default): scene files, the stepping loop with
+//! its recorders, output files and plots. An app that embeds rapier-rods in its own rapier
+//! world does not need it: depend on the crate with `default-features = false`.
+
+pub mod output;
+pub mod run;
+pub mod scene;
