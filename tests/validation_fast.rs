@@ -77,6 +77,11 @@ fn chung_ooi() {
 }
 
 #[test]
+fn tangential() {
+    check("tangential");
+}
+
+#[test]
 fn incline() {
     check("incline");
 }

@@ -57,7 +57,8 @@ pub struct Ball {
 }
 
 impl Ball {
-    fn sphere(r: f64, v: Vector, w: Vector) -> Self {
+    /// A sphere of radius `r` (m) with velocity `v` and spin `w`.
+    pub fn sphere(r: f64, v: Vector, w: Vector) -> Self {
         Ball { r, len: 0.0, v, w }
     }
 
@@ -67,7 +68,7 @@ impl Ball {
     }
 
     /// The body for the rigid-body solution (spin about y, transverse moment).
-    fn impact_body(&self, m: Mat) -> ImpactBody {
+    pub fn impact_body(&self, m: Mat) -> ImpactBody {
         ImpactBody {
             mass: self.mass(m),
             inertia: theory::rod_inertia(self.r, self.len, m.rho).0,
@@ -75,7 +76,7 @@ impl Ball {
         }
     }
 
-    fn planar(&self) -> Planar {
+    pub fn planar(&self) -> Planar {
         Planar {
             vt: self.v.x,
             vn: self.v.z,
@@ -101,6 +102,8 @@ pub struct Spec {
     pub step_factor: f64,
     /// The tangential law.
     pub tangential: TangentialModel,
+    /// The wall's material, if not `m`.
+    pub wall: Option<Mat>,
 }
 
 /// What an impact gave.
@@ -128,6 +131,15 @@ pub fn collide(spec: &Spec) -> Outcome {
             Material::new(spec.m.e, spec.m.nu, spec.m.rho).expect("valid material"),
         )
         .unwrap();
+    let wall_id = match spec.wall {
+        Some(w) => materials
+            .insert(
+                "wall",
+                Material::new(w.e, w.nu, w.rho).expect("valid material"),
+            )
+            .unwrap(),
+        None => id,
+    };
     materials
         .set_default_pair(PairProperties {
             tangential: spec.tangential,
@@ -152,7 +164,7 @@ pub fn collide(spec: &Spec) -> Outcome {
         Some(b2) => Some(world.insert_rod(builder(&b2, -half(&b2))).unwrap()),
         None => {
             world
-                .insert_wall(WallBuilder::plane(Vector::ZERO, Vector::Z, id))
+                .insert_wall(WallBuilder::plane(Vector::ZERO, Vector::Z, wall_id))
                 .unwrap();
             None
         }
@@ -277,7 +289,7 @@ fn hertz_rows(rep: &mut CaseReport, label: &str, spec: &Spec, o: &Outcome) {
     }
 }
 
-fn planar_of(v: Vector, w: Vector) -> Planar {
+pub fn planar_of(v: Vector, w: Vector) -> Planar {
     Planar {
         vt: v.x,
         vn: v.z,
@@ -287,7 +299,7 @@ fn planar_of(v: Vector, w: Vector) -> Planar {
 
 /// Oblique impact of body 1 on the wall, both measured and by rigid-body theory:
 /// (measured after, expected after).
-fn oblique_wall(m: Mat, b: Ball, e: f64, mu: f64) -> (Planar, Planar) {
+pub fn oblique_wall(m: Mat, b: Ball, e: f64, mu: f64) -> (Planar, Planar) {
     let o = collide(&Spec {
         m,
         b1: b,
@@ -296,6 +308,7 @@ fn oblique_wall(m: Mat, b: Ball, e: f64, mu: f64) -> (Planar, Planar) {
         mu,
         step_factor: 1.0,
         tangential: TangentialModel::Coulomb,
+        wall: None,
     });
     let (exp, _) = theory::oblique_impact(
         b.impact_body(m),
@@ -328,6 +341,7 @@ fn oblique_pair(
         mu,
         step_factor: 1.0,
         tangential: TangentialModel::Coulomb,
+        wall: None,
     });
     let expected = theory::oblique_impact(
         b1.impact_body(ALUMINA),
@@ -370,6 +384,7 @@ pub fn run(ctx: &Ctx) -> CaseReport {
             mu: 0.0,
             step_factor: 1.0,
             tangential: TangentialModel::Coulomb,
+            wall: None,
         };
         let o = collide(&spec);
         wrong_total += o.wrong_pattern;
@@ -407,6 +422,7 @@ pub fn run(ctx: &Ctx) -> CaseReport {
             mu: 0.0,
             step_factor: 1.0,
             tangential: TangentialModel::Coulomb,
+            wall: None,
         };
         let o = collide(&spec);
         wrong_total += o.wrong_pattern;
@@ -450,6 +466,7 @@ pub fn run(ctx: &Ctx) -> CaseReport {
                 mu: 0.0,
                 step_factor: 1.0,
                 tangential: TangentialModel::Coulomb,
+                wall: None,
             };
             let o = collide(&spec);
             wrong_total += o.wrong_pattern;
@@ -469,6 +486,7 @@ pub fn run(ctx: &Ctx) -> CaseReport {
                     let o = collide(&Spec {
                         step_factor: f,
                         tangential: TangentialModel::Coulomb,
+                        wall: None,
                         ..spec
                     });
                     rep.push(Row::report(
@@ -859,6 +877,7 @@ pub fn run(ctx: &Ctx) -> CaseReport {
         mu: 0.0,
         step_factor: 1.0,
         tangential: TangentialModel::Coulomb,
+        wall: None,
     };
     let o = collide(&spec);
     wrong_total += o.wrong_pattern;
@@ -876,6 +895,7 @@ pub fn run(ctx: &Ctx) -> CaseReport {
             mu: 0.0,
             step_factor: 1.0,
             tangential: TangentialModel::Coulomb,
+            wall: None,
         });
         wrong_total += o.wrong_pattern;
         rep.push(

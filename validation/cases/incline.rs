@@ -1,8 +1,10 @@
 //! Case 5: one brass rod on the paper's 30° ABS chute: sliding (axis along the slope),
-//! rolling (axis across it) and held by friction above tan 30°.
+//! rolling (axis across it) and held by friction above tan 30°, under the paper's Coulomb
+//! law (eq 7) and under the Mindlin tangential spring.
 
 use super::theory::{self, ABS, BRASS};
 use super::{num, series, CaseReport, Check, Ctx, Row};
+use rapier_rods::contact::TangentialModel;
 use rapier_rods::prelude::*;
 
 /// The slope (rad).
@@ -33,10 +35,13 @@ pub fn analytic_acceleration(lie: Lie, mu: f64) -> f64 {
 }
 
 /// A rod on the chute, at the static overlap of the line law, at rest.
-pub fn world(lie: Lie, mu: f64, stock: bool) -> (RodWorld, RodHandle) {
+pub fn world(lie: Lie, mu: f64, stock: bool, tangential: TangentialModel) -> (RodWorld, RodHandle) {
     let mut materials = MaterialSet::paper();
     materials
-        .set_default_pair(PairProperties::new(mu, 0.6))
+        .set_default_pair(PairProperties {
+            tangential,
+            ..PairProperties::new(mu, 0.6)
+        })
         .unwrap();
     let brass = materials.id("brass").unwrap();
     let abs = materials.id("abs").unwrap();
@@ -76,14 +81,15 @@ pub fn world(lie: Lie, mu: f64, stock: bool) -> (RodWorld, RodHandle) {
     (w, rod)
 }
 
-/// Runs for `duration` s: samples of (t, x) every `every` s, and the final x, v_x, ω_y.
+/// Runs for `duration` s: samples of (t, x) every `every` s, and the final x, v_x, ω_y, Δt.
 pub fn slide(
     lie: Lie,
     mu: f64,
     duration: f64,
     stock: bool,
+    tangential: TangentialModel,
 ) -> (Vec<(f64, f64)>, f64, f64, f64, f64) {
-    let (mut w, rod) = world(lie, mu, stock);
+    let (mut w, rod) = world(lie, mu, stock, tangential);
     let every = duration / 100.0;
     let mut pts = vec![(0.0, 0.0)];
     let mut next = every;
@@ -112,77 +118,114 @@ pub fn run(ctx: &Ctx) -> CaseReport {
     );
     let t_end = if ctx.fast { 0.05 } else { 0.2 };
     let mut plot = Vec::new();
-    // sliding
-    let (pts, x, _, _, dt) = slide(Lie::Along, 0.3, t_end, false);
-    let a = analytic_acceleration(Lie::Along, 0.3);
+    let mut dt = 0.0;
+    for (k, (tangential, law)) in [
+        (TangentialModel::Coulomb, "Coulomb (eq 7)"),
+        (TangentialModel::Mindlin, "Mindlin"),
+    ]
+    .into_iter()
+    .enumerate()
+    {
+        // sliding
+        let (pts, x, _, _, step) = slide(Lie::Along, 0.3, t_end, false, tangential);
+        dt = step;
+        let a = analytic_acceleration(Lie::Along, 0.3);
+        rep.push(
+            Row::new(
+                format!("{law}: sliding (axis along the slope, μ = 0.3): x at t = {t_end} s (m)"),
+                x,
+                0.5 * a * t_end * t_end,
+                Check::Rel(0.02),
+            )
+            .src("½ g (sin θ - μ cos θ) t²"),
+        );
+        // rolling: tan 30° = 0.577 <= 3 μ = 0.9, so the rod rolls without slip
+        let (rolled, x, vx, wy, _) = slide(Lie::Across, 0.3, t_end, false, tangential);
+        let a_roll = analytic_acceleration(Lie::Across, 0.3);
+        rep.push(
+            Row::new(
+                format!("{law}: rolling (axis across the slope, μ = 0.3): x at t = {t_end} s (m)"),
+                x,
+                0.5 * a_roll * t_end * t_end,
+                Check::Rel(0.02),
+            )
+            .src("a = g sin θ / (1 + I_axis/(m r²)) ≈ 2/3 g sin θ"),
+        );
+        rep.push(
+            Row::new(
+                format!("{law}: rolling: ω r at t = {t_end} s vs v (m/s), no slip"),
+                wy * theory::R,
+                vx,
+                Check::Rel(0.01),
+            )
+            .src("rolling without slip"),
+        );
+        if k == 0 {
+            plot.push(series("sliding, Coulomb", 0, false, pts.clone()));
+            plot.push(series(
+                "sliding, ½ g (sin θ - μ cos θ) t²",
+                2,
+                true,
+                pts.iter().map(|&(t, _)| (t, 0.5 * a * t * t)).collect(),
+            ));
+            plot.push(series("rolling, Coulomb", 1, false, rolled.clone()));
+            plot.push(series(
+                "rolling, g sin θ/(1 + I/(m r²)) t²/2",
+                3,
+                true,
+                rolled
+                    .iter()
+                    .map(|&(t, _)| (t, 0.5 * a_roll * t * t))
+                    .collect(),
+            ));
+        }
+    }
+    // held: eq 7 creeps at the slip one step of gravity builds; the Mindlin spring holds
+    let (pts, x, _, _, dt_held) = slide(Lie::Along, 0.7, t_end, false, TangentialModel::Coulomb);
+    let creep = G * SLOPE.sin() * dt_held;
     rep.push(
         Row::new(
-            format!("sliding (axis along the slope, μ = 0.3): x at t = {t_end} s (m)"),
-            x,
-            0.5 * a * t_end * t_end,
-            Check::Rel(0.02),
-        )
-        .src("½ g (sin θ - μ cos θ) t²"),
-    );
-    plot.push(series("sliding, model", 0, false, pts.clone()));
-    plot.push(series(
-        "sliding, ½ g (sin θ - μ cos θ) t²",
-        2,
-        true,
-        pts.iter().map(|&(t, _)| (t, 0.5 * a * t * t)).collect(),
-    ));
-    // rolling
-    let (pts, x, vx, wy, _) = slide(Lie::Across, 0.3, t_end, false);
-    let a = analytic_acceleration(Lie::Across, 0.3);
-    rep.push(
-        Row::new(
-            format!("rolling (axis across the slope, μ = 0.3): x at t = {t_end} s (m)"),
-            x,
-            0.5 * a * t_end * t_end,
-            Check::Rel(0.02),
-        )
-        .src("a = g sin θ / (1 + I_axis/(m r²))"),
-    );
-    rep.push(
-        Row::new(
-            format!("rolling: ω r at t = {t_end} s vs v (m/s), no slip"),
-            wy * theory::R,
-            vx,
+            format!("Coulomb (eq 7): held (μ = 0.7 > tan 30°): |x| at t = {t_end} s (m)"),
+            x.abs(),
+            creep * t_end,
             Check::Rel(0.01),
         )
-        .src("rolling without slip"),
+        .src("creep g sin θ Δt (eq 7's one-step stick limit), times t"),
+    );
+    plot.push(series("held, μ = 0.7, Coulomb", 4, false, pts));
+    let steps = if ctx.fast { 100_000 } else { 1_000_000 };
+    let (mut w, rod) = world(Lie::Along, 0.7, false, TangentialModel::Mindlin);
+    for _ in 0..steps / 2 {
+        w.step();
+    }
+    let x_mid = w.rod_body(rod).translation().x;
+    for _ in 0..steps / 2 {
+        w.step();
+    }
+    let rb = w.rod_body(rod);
+    rep.push(
+        Row::new(
+            format!(
+                "Mindlin: held (μ = 0.7): |Δx| over the second half of {steps} steps (m; eq 7 would creep {} m)",
+                num(creep * w.time() * 0.5)
+            ),
+            (rb.translation().x - x_mid).abs(),
+            1e-12,
+            Check::AtMost,
+        )
+        .src("static friction: no creep"),
+    );
+    rep.push(
+        Row::new(
+            format!("Mindlin: held (μ = 0.7): |v| after {steps} steps (m/s)"),
+            rb.linvel().length(),
+            1e-9,
+            Check::AtMost,
+        )
+        .src("static friction: at rest"),
     );
     let m = theory::rod_mass(theory::R, theory::L, BRASS.rho);
     let iz = theory::rod_inertia(theory::R, theory::L, BRASS.rho).1;
-    rep.push(
-        Row::new(
-            "rolling without slip needs μ ≥ tan θ / (1 + m r²/I_axis): μ",
-            0.3,
-            SLOPE.tan() / (1.0 + m * theory::R * theory::R / iz),
-            Check::AtLeast,
-        )
-        .src("rigid cylinder on a slope"),
-    );
-    plot.push(series("rolling, model", 1, false, pts.clone()));
-    plot.push(series(
-        "rolling, g sin θ/(1 + I/(m r²)) t²/2",
-        3,
-        true,
-        pts.iter().map(|&(t, _)| (t, 0.5 * a * t * t)).collect(),
-    ));
-    // held
-    let (pts, x, _, _, _) = slide(Lie::Along, 0.7, t_end, false);
-    let creep = G * SLOPE.sin() * dt;
-    rep.push(
-        Row::new(
-            format!("held (μ = 0.7 > tan 30°): |x| at t = {t_end} s (m)"),
-            x.abs(),
-            creep * t_end,
-            Check::AtMost,
-        )
-        .src("creep ≤ g sin θ Δt per second (model's zero-slip friction)"),
-    );
-    plot.push(series("held, μ = 0.7, model", 4, false, pts));
     rep.notes.push(format!(
         "Brass rod r = {} mm, L = {} mm on ABS; gravity 9.81 (sin 30°, 0, -cos 30°) m/s², wall z = 0; \
          the rod starts at rest at the static overlap of the line law; step Δt = {} s (automatic). \

@@ -19,6 +19,7 @@ pub mod incline;
 pub mod restitution;
 pub mod rotation;
 pub mod stock_vs_paper;
+pub mod tangential;
 pub mod theory;
 
 use rapier_rods::app::output::{palette, plot_lines, plot_panels, Series};
@@ -503,6 +504,7 @@ pub fn all() -> Vec<(&'static str, CaseFn)> {
         ("force_map", force_map::run),
         ("restitution", restitution::run),
         ("chung_ooi", chung_ooi::run),
+        ("tangential", tangential::run),
         ("incline", incline::run),
         ("energy_switches", energy_switches::run),
         ("rotation", rotation::run),

@@ -1,7 +1,10 @@
 //! Case 3: head-on impacts of the six patterns on real rapier bodies without gravity or
 //! friction: rebound ratio against e, and (undamped) peak force, peak overlap and contact
 //! duration against Hertz or linear-oscillator theory with each pattern's k (typed from the
-//! paper) and the effective mass. Every impact is along a line through both centres of mass.
+//! paper) and the effective mass, along a line through both centres of mass; then
+//! off-centre impacts (a rod landing on one cap, a T near a rod's end, rods crossing away
+//! from their centres), whose contact point rebounds at e when the dashpots use the
+//! effective mass at the contact point (rotation included).
 
 use super::theory::{self, ABS, BRASS};
 use super::{num, series, CaseReport, Check, Ctx, ImpactTrace, Row};
@@ -488,5 +491,153 @@ pub fn run(ctx: &Ctx) -> CaseReport {
     }
     rep.notes.push(ratio_table);
     rep.notes.push(step_table);
+    off_centre(&mut rep, ctx);
     rep
+}
+
+/// An off-centre impact: which bodies and where they meet.
+#[derive(Clone, Copy, Debug)]
+enum OffCentre {
+    /// A brass rod tilted by the angle (rad) from the ABS floor lands on its lower cap.
+    CapLanding(f64),
+    /// A vertical rod's cap comes down on a free horizontal rod at this fraction of its half
+    /// length from its centre (a T near the end).
+    TNearEnd(f64),
+    /// Two free rods crossing at 90°, meeting at these fractions of their half lengths from
+    /// their centres.
+    Crossed(f64, f64),
+}
+
+/// The normal velocity of the contact point (relative, along the first contact's normal)
+/// after the impact over the one before: Newton's rule says e.
+fn off_centre_rebound(kind: OffCentre, e: f64) -> f64 {
+    let mut materials = MaterialSet::paper();
+    materials
+        .set_default_pair(PairProperties::new(0.0, e))
+        .unwrap();
+    let (brass, abs) = (materials.id("brass").unwrap(), materials.id("abs").unwrap());
+    let mut w = RodWorld::new(materials);
+    w.set_gravity(Vector::ZERO);
+    let (r, h) = (theory::R, 0.5 * theory::L);
+    let v = 0.5;
+    let gap = 1e-6;
+    let rod = |axis: Vector, at: Vector, vel: Vector| {
+        RodBuilder::new(r, theory::L, brass)
+            .axis(axis)
+            .translation(at)
+            .linvel(vel)
+    };
+    let (a, b) = match kind {
+        OffCentre::CapLanding(tilt) => {
+            w.insert_wall(WallBuilder::plane(Vector::ZERO, Vector::Z, abs))
+                .unwrap();
+            let axis = Vector::new(tilt.cos(), 0.0, tilt.sin());
+            let c = Vector::new(0.0, 0.0, h * tilt.sin() + r + gap);
+            (
+                w.insert_rod(rod(axis, c, Vector::new(0.0, 0.0, -v)))
+                    .unwrap(),
+                None,
+            )
+        }
+        OffCentre::TNearEnd(f) => {
+            let lower = w
+                .insert_rod(rod(Vector::X, Vector::ZERO, Vector::ZERO))
+                .unwrap();
+            let c = Vector::new(f * h, 0.0, h + 2.0 * r + gap);
+            let upper = w
+                .insert_rod(rod(Vector::Z, c, Vector::new(0.0, 0.0, -v)))
+                .unwrap();
+            (upper, Some(lower))
+        }
+        OffCentre::Crossed(fa, fb) => {
+            let lower = w
+                .insert_rod(rod(Vector::X, Vector::ZERO, Vector::ZERO))
+                .unwrap();
+            let c = Vector::new(fa * h, -fb * h, 2.0 * r + gap);
+            let upper = w
+                .insert_rod(rod(Vector::Y, c, Vector::new(0.0, 0.0, -v)))
+                .unwrap();
+            (upper, Some(lower))
+        }
+    };
+    w.set_impact_speed(v).unwrap();
+    w.use_auto_time_step().unwrap();
+    // the material points of the first contact, in each body's frame, and its normal
+    let mut first: Option<(Vector, Option<Vector>, Vector)> = None;
+    let normal_speed = |w: &RodWorld, pa: Vector, pb: Option<Vector>, n: Vector| {
+        let va = {
+            let rb = w.rod_body(a);
+            let p = rb.position().transform_point(pa);
+            rb.linvel() + rb.angvel().cross(p - rb.translation())
+        };
+        let vb = match (b, pb) {
+            (Some(b), Some(pb)) => {
+                let rb = w.rod_body(b);
+                let p = rb.position().transform_point(pb);
+                rb.linvel() + rb.angvel().cross(p - rb.translation())
+            }
+            _ => Vector::ZERO,
+        };
+        (va - vb).dot(n)
+    };
+    let mut before = 0.0;
+    for _ in 0..5_000_000 {
+        w.step();
+        match (first, w.contacts().first()) {
+            (None, Some(c)) => {
+                let p = c.forces.point;
+                let pa = w.rod_body(a).position().inverse().transform_point(p);
+                let pb = b.map(|b| w.rod_body(b).position().inverse().transform_point(p));
+                first = Some((pa, pb, c.forces.normal));
+                // the approach before the contact, extrapolated back from the initial state
+                before = -v * c.forces.normal.z;
+            }
+            (Some((pa, pb, n)), None) => return normal_speed(&w, pa, pb, n) / -before,
+            _ => {}
+        }
+    }
+    f64::NAN
+}
+
+/// Off-centre impacts: the rebound at the contact point against e.
+fn off_centre(rep: &mut CaseReport, ctx: &Ctx) {
+    let kinds: Vec<(String, OffCentre)> = {
+        let tilts: &[f64] = if ctx.fast {
+            &[10.0, 60.0]
+        } else {
+            &[5.0, 10.0, 30.0, 60.0]
+        };
+        let mut k: Vec<(String, OffCentre)> = tilts
+            .iter()
+            .map(|&d| {
+                (
+                    format!("cap landing, rod tilted {d}°"),
+                    OffCentre::CapLanding(d.to_radians()),
+                )
+            })
+            .collect();
+        k.push((
+            "T near the end (cap at 0.8 h from the centre)".into(),
+            OffCentre::TNearEnd(0.8),
+        ));
+        k.push((
+            "crossed at 90°, 0.7 h and 0.4 h from the centres".into(),
+            OffCentre::Crossed(0.7, 0.4),
+        ));
+        k
+    };
+    let es: &[f64] = if ctx.fast { &[0.6] } else { &[0.3, 0.6, 0.9] };
+    for (name, kind) in &kinds {
+        for &e in es {
+            rep.push(
+                Row::new(
+                    format!("off-centre, {name}, e = {e}: contact-point rebound ratio"),
+                    off_centre_rebound(*kind, e),
+                    e,
+                    Check::Rel(0.02),
+                )
+                .src("Newton's rule at the contact point (input e)"),
+            );
+        }
+    }
 }

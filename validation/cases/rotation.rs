@@ -78,29 +78,33 @@ pub fn run(ctx: &Ctx) -> CaseReport {
     );
     for (wz, dt) in combos {
         let (rate, expected, de, dl) = spin(wz, dt, steps);
-        // Where the drift is below 1e-6 the combination is judged; where it is not, its rows
-        // are reported as measured (the rate follows ω_z, which drifts with the energy).
-        let label = format!("ω_z = {wz} rad/s, Δt = {dt:e} s: body-frame precession rate (rad/s)");
-        let rate_row = Row::new(label.clone(), rate, expected, Check::Rel(1e-5))
-            .src("(I_z - I_x)/I_x ω_z (Euler, eq 2)");
-        rep.push(if de < 1e-6 {
-            rate_row
-        } else {
-            Row {
-                check: Check::Report,
-                gate: false,
-                quantity: label + " (energy drift above 1e-6: reported)",
-                ..rate_row
-            }
-        });
+        // Every row is judged. Rapier's explicit gyroscopic update has a local error of order
+        // (ω Δt)², so over N steps the energy and the angular momentum may drift by up to
+        // N (ω_z Δt)² (the measured constant of the energy drift is about 0.8); the body-frame
+        // rate follows ω_z, whose drift is that of the energy, so its tolerance is 1e-5 plus
+        // twice the measured energy drift.
+        let bound = steps as f64 * (wz * dt).powi(2);
+        rep.push(
+            Row::new(
+                format!("ω_z = {wz} rad/s, Δt = {dt:e} s: body-frame precession rate (rad/s)"),
+                rate,
+                expected,
+                Check::Rel(1e-5 + 2.0 * de),
+            )
+            .src("(I_z - I_x)/I_x ω_z (Euler, eq 2); tolerance 1e-5 + 2 × energy drift"),
+        );
         for (q, d) in [("energy", de), ("angular momentum", dl)] {
-            let label =
-                format!("ω_z = {wz} rad/s, Δt = {dt:e} s: relative {q} drift over {steps} steps");
-            rep.push(if d < 1e-6 {
-                Row::new(label, d, 1e-6, Check::Below).src("conserved (torque-free)")
-            } else {
-                Row::report(label + " (above 1e-6: reported)", d)
-            });
+            rep.push(
+                Row::new(
+                    format!(
+                        "ω_z = {wz} rad/s, Δt = {dt:e} s: relative {q} drift over {steps} steps"
+                    ),
+                    d,
+                    bound,
+                    Check::AtMost,
+                )
+                .src("conserved torque-free; explicit update: at most N (ω_z Δt)²"),
+            );
         }
         table.push_str(&format!(
             "| {wz} | {dt:e} | {} | {} | {} | {} | {} | {} |\n",

@@ -5,6 +5,7 @@
 use super::incline::{analytic_acceleration, slide, Lie};
 use super::restitution::{impact, Impact, Setup};
 use super::{num, CaseReport, Check, Ctx, Row};
+use rapier_rods::contact::TangentialModel;
 
 /// Rebound ratio of an impact run with rapier's contacts (30 steps of 1/60 s), and the
 /// largest overlap along the line of centres met on the way (m).
@@ -80,8 +81,8 @@ pub fn run(ctx: &Ctx) -> CaseReport {
     for (lie, name) in [(Lie::Along, "sliding"), (Lie::Across, "rolling")] {
         let a = analytic_acceleration(lie, 0.3);
         let exp = 0.5 * a * t_end * t_end;
-        let paper = slide(lie, 0.3, t_end, false).1;
-        let stock = slide(lie, 0.3, t_end, true).1;
+        let paper = slide(lie, 0.3, t_end, false, TangentialModel::Coulomb).1;
+        let stock = slide(lie, 0.3, t_end, true, TangentialModel::Coulomb).1;
         line(
             &mut rep,
             &format!("{name} on the 30° chute, μ = 0.3: x at {t_end} s (m)"),

@@ -426,3 +426,60 @@ mod tests {
         );
     }
 }
+
+/// The rebound of a sphere (radius `r`, mass `m`, I = 2/5 m r²) on a flat wall under Hertz
+/// (effective modulus `e_star`) and the no-slip Mindlin tangential spring `k_t = 8 G* a`
+/// (a = sqrt(r δ)) capped by Coulomb (μ), no damping: the ratio of the centre's tangential
+/// velocity after and before, for an impact at `speed` (m/s) `deg` degrees from the normal.
+/// Integrated here with RK4 on (δ, δ̇, F_t, u) where u is the contact point's tangential
+/// velocity, `m_t u̇ = F_t` with `1/m_t = 1/m + r²/I`, `Ḟ_t = -k_t u` (the incremental
+/// force-history form), independently of the crate's stepping.
+pub fn hertz_mindlin_tangential_restitution(
+    r: f64,
+    m: f64,
+    e_star: f64,
+    g_star: f64,
+    mu: f64,
+    speed: f64,
+    deg: f64,
+) -> f64 {
+    let k = 4.0 / 3.0 * e_star * r.sqrt();
+    let mt = m / 3.5;
+    let t = deg.to_radians();
+    let (vn, vt) = (speed * t.cos(), speed * t.sin());
+    // state: overlap, its rate, tangential force, contact-point tangential velocity, impulse
+    let deriv = |s: [f64; 5]| {
+        let d = s[0].max(0.0);
+        let fn_ = k * d * d.sqrt();
+        let kt = 8.0 * g_star * (r * d).sqrt();
+        [s[1], -fn_ / m, -kt * s[3], s[2] / mt, s[2]]
+    };
+    let duration = 3.2181 * (m * m / (k * k * vn)).powf(0.2);
+    let h = duration / 20_000.0;
+    let mut s = [0.0, vn, 0.0, vt, 0.0];
+    loop {
+        let add = |a: [f64; 5], b: [f64; 5], f: f64| {
+            let mut o = a;
+            for i in 0..5 {
+                o[i] += b[i] * f;
+            }
+            o
+        };
+        let k1 = deriv(s);
+        let k2 = deriv(add(s, k1, 0.5 * h));
+        let k3 = deriv(add(s, k2, 0.5 * h));
+        let k4 = deriv(add(s, k3, h));
+        for i in 0..5 {
+            s[i] += h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
+        }
+        let d = s[0].max(0.0);
+        let limit = mu * k * d * d.sqrt();
+        if s[2].abs() > limit {
+            s[2] = limit.copysign(s[2]);
+        }
+        if s[0] <= 0.0 && s[1] < 0.0 {
+            break;
+        }
+    }
+    (vt + s[4] / m) / vt
+}
