@@ -403,30 +403,6 @@ pub fn contact_velocity_1(b: ImpactBody, s: Planar) -> f64 {
     s.vt - s.w * b.arm
 }
 
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn hertz_constant() {
-        assert!((hertz_duration_constant() - 3.2181).abs() < 2e-4);
-    }
-
-    /// Abramowitz & Stegun table 17.1: modular angle 45° (m1 = 1/2) and 80°.
-    #[test]
-    fn elliptic_integrals_match_tables() {
-        let (k, s) = elliptic_ks(0.5);
-        assert!(
-            (k - 1.854_074_677_301_372).abs() < 1e-13 && (s - 1.350_643_881_047_675).abs() < 1e-13
-        );
-        let m1 = 10f64.to_radians().sin().powi(2);
-        let (k, s) = elliptic_ks(m1);
-        assert!(
-            (k - 3.153_385_251_887_839).abs() < 1e-12 && (s - 1.040_114_395_706_011).abs() < 1e-12
-        );
-    }
-}
-
 /// The rebound of a sphere (radius `r`, mass `m`, I = 2/5 m r²) on a flat wall under Hertz
 /// (effective modulus `e_star`) and the no-slip Mindlin tangential spring `k_t = 8 G* a`
 /// (a = sqrt(r δ)) capped by Coulomb (μ), no damping: the ratio of the centre's tangential
@@ -482,4 +458,28 @@ pub fn hertz_mindlin_tangential_restitution(
         }
     }
     (vt + s[4] / m) / vt
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn hertz_constant() {
+        assert!((hertz_duration_constant() - 3.2181).abs() < 2e-4);
+    }
+
+    /// Abramowitz & Stegun table 17.1: modular angle 45° (m1 = 1/2) and 80°.
+    #[test]
+    fn elliptic_integrals_match_tables() {
+        let (k, s) = elliptic_ks(0.5);
+        assert!(
+            (k - 1.854_074_677_301_372).abs() < 1e-13 && (s - 1.350_643_881_047_675).abs() < 1e-13
+        );
+        let m1 = 10f64.to_radians().sin().powi(2);
+        let (k, s) = elliptic_ks(m1);
+        assert!(
+            (k - 3.153_385_251_887_839).abs() < 1e-12 && (s - 1.040_114_395_706_011).abs() < 1e-12
+        );
+    }
 }
