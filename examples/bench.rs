@@ -1,9 +1,19 @@
-//! Step cost against the number of rods: rods in a closed box, no gravity, random velocities,
-//! so that contacts of every pattern keep forming. Prints microseconds per DEM step (split into
-//! the DEM contact stage and rapier's step), rod-steps per second, and rapier's own step cost
-//! with stock contacts on the same scene (rapier's default parameters).
+//! Step cost against the number of rods, beside rapier integrating the same bodies without
+//! colliders (the limit for a plugin whose integrator is rapier's).
 //!
-//! `cargo run --release --example bench [-- N...]`
+//! - *gas*: acrylic rods (r = 1 mm, L = 8 mm) in a closed ABS box of six planes, no gravity,
+//!   random directions and speeds up to 0.9 m/s: contacts of every pattern keep forming;
+//! - *bed*: the same rods lying side by side on an ABS floor (a cuboid) under gravity, in rows
+//!   of 50, each touching the floor and its neighbours: persistent contacts;
+//! - *limit*: the bodies of the scene in a rapier world without colliders, same step.
+//!
+//! Every size runs `--reps` times, scenes interleaved (gas, bed, limit, gas, ...), so that the
+//! ratios compare measurements taken close together on a shared machine. Prints a markdown
+//! table: rod-steps per second (median of the repetitions, and the range), the DEM stage and
+//! rapier's step per step, contacts per step, list builds, and the ratio to the limit.
+//!
+//! `cargo run --release --example bench [-- [--reps N] [--narrow-phase] N...]`
+//! (default sizes 1000 10000 50000 100000, 3 repetitions)
 
 use rapier_rods::prelude::*;
 use std::time::Instant;
@@ -22,14 +32,44 @@ impl Rng {
     }
 }
 
-/// Rod centres on a cubic grid of cells one rod long, axes random, speeds up to 0.5 m/s.
-fn layout(n: usize) -> (f64, Vec<(Vector, Vector, Vector)>) {
-    // a rod of tip-to-tip length L + 2r fits its cell in any orientation
-    let cell = L + 2.0 * R + 1e-5;
+fn settings(narrow_phase: bool) -> DemSettings {
+    DemSettings {
+        candidates: if narrow_phase {
+            CandidateSource::NarrowPhase
+        } else {
+            CandidateSource::NeighborList
+        },
+        ..Default::default()
+    }
+}
+
+fn materials(restitution: f64) -> MaterialSet {
+    let mut m = MaterialSet::paper();
+    m.set_default_pair(PairProperties::new(0.3, restitution))
+        .unwrap();
+    m
+}
+
+/// Rod centres on a cubic grid of cells one rod long, axes random, speeds up to 0.9 m/s.
+fn gas(n: usize, narrow_phase: bool) -> RodWorld {
+    let cell = L + 2.0 * R + 1e-5; // a rod fits its cell in any orientation
     let per_side = (n as f64).cbrt().ceil() as usize;
     let half = 0.5 * cell * per_side as f64;
+    let materials = materials(0.9);
+    let (acrylic, abs) = (
+        materials.id("acrylic").unwrap(),
+        materials.id("abs").unwrap(),
+    );
+    let mut w = RodWorld::with_settings(materials, settings(narrow_phase));
+    w.set_gravity(Vector::ZERO);
+    for axis in [Vector::X, Vector::Y, Vector::Z] {
+        for s in [-1.0, 1.0] {
+            w.insert_wall(WallBuilder::plane(axis * (s * half), axis * -s, abs))
+                .unwrap();
+        }
+    }
     let mut rng = Rng(0x9E37_79B9_7F4A_7C15);
-    let mut rods = Vec::with_capacity(n);
+    let mut random = || Vector::new(rng.next() - 0.5, rng.next() - 0.5, rng.next() - 0.5);
     for i in 0..n {
         let (ix, iy, iz) = (
             i % per_side,
@@ -38,36 +78,12 @@ fn layout(n: usize) -> (f64, Vec<(Vector, Vector, Vector)>) {
         );
         let c =
             Vector::new(ix as f64, iy as f64, iz as f64) * cell - Vector::splat(half - 0.5 * cell);
-        let axis = Vector::new(rng.next() - 0.5, rng.next() - 0.5, rng.next() - 0.5).normalize();
-        let v = Vector::new(rng.next() - 0.5, rng.next() - 0.5, rng.next() - 0.5) * 2.0;
-        rods.push((c, axis, v));
-    }
-    (half, rods)
-}
-
-fn dem_scene(n: usize) -> RodWorld {
-    let mut materials = MaterialSet::paper();
-    materials
-        .set_default_pair(PairProperties::new(0.3, 0.9))
-        .unwrap();
-    let (acrylic, abs) = (
-        materials.id("acrylic").unwrap(),
-        materials.id("abs").unwrap(),
-    );
-    let mut w = RodWorld::new(materials);
-    w.set_gravity(Vector::ZERO);
-    let (half, rods) = layout(n);
-    for axis in [Vector::X, Vector::Y, Vector::Z] {
-        for s in [-1.0, 1.0] {
-            w.insert_wall(WallBuilder::plane(axis * (s * half), axis * -s, abs))
-                .unwrap();
-        }
-    }
-    for (c, a, v) in rods {
+        let axis = random().normalize();
+        let v = random() * 1.8;
         w.insert_rod(
             RodBuilder::new(R, L, acrylic)
                 .translation(c)
-                .axis(a)
+                .axis(axis)
                 .linvel(v),
         )
         .unwrap();
@@ -76,21 +92,18 @@ fn dem_scene(n: usize) -> RodWorld {
     w
 }
 
-/// A bed: rods lying side by side on an ABS floor under gravity, in rows of 50 along y and
-/// columns end to end along x, each touching its neighbours (parallel contacts) and the floor
-/// (line contacts): persistent contacts, about two per rod.
-fn bed_scene(n: usize) -> RodWorld {
-    let mut materials = MaterialSet::paper();
-    materials
-        .set_default_pair(PairProperties::new(0.3, 0.6))
-        .unwrap();
+/// Rods lying side by side on an ABS floor, rows of 50 along y, columns end to end along x.
+fn bed(n: usize, narrow_phase: bool) -> RodWorld {
+    let materials = materials(0.6);
     let (acrylic, abs) = (
         materials.id("acrylic").unwrap(),
         materials.id("abs").unwrap(),
     );
-    let mut w = RodWorld::new(materials);
+    let mut w = RodWorld::with_settings(materials, settings(narrow_phase));
+    let columns = n.div_ceil(50) as f64;
+    let reach = columns * (L + 2.0 * R + 1e-3);
     w.insert_wall(WallBuilder::cuboid(
-        Vector::new(10.0, 10.0, 0.01),
+        Vector::new(reach + 1.0, 1.0, 0.01),
         Pose::from_translation(Vector::new(0.0, 0.0, -0.01)),
         abs,
     ))
@@ -113,133 +126,173 @@ fn bed_scene(n: usize) -> RodWorld {
     w
 }
 
-fn stock_scene(n: usize) -> PhysicsWorld {
-    let mut w = PhysicsWorld::new();
-    w.gravity = Vector::ZERO;
-    let (half, rods) = layout(n);
-    let (box_body, _) = w.insert(
-        RigidBodyBuilder::fixed(),
-        ColliderBuilder::cuboid(half, half, 0.01).translation(Vector::new(0.0, 0.0, -half - 0.01)),
-    );
-    for (pos, he) in [
-        (
-            Vector::new(0.0, 0.0, half + 0.01),
-            Vector::new(half, half, 0.01),
-        ),
-        (
-            Vector::new(-half - 0.01, 0.0, 0.0),
-            Vector::new(0.01, half, half),
-        ),
-        (
-            Vector::new(half + 0.01, 0.0, 0.0),
-            Vector::new(0.01, half, half),
-        ),
-        (
-            Vector::new(0.0, -half - 0.01, 0.0),
-            Vector::new(half, 0.01, half),
-        ),
-        (
-            Vector::new(0.0, half + 0.01, 0.0),
-            Vector::new(half, 0.01, half),
-        ),
-    ] {
-        w.insert_collider(
-            ColliderBuilder::cuboid(he.x, he.y, he.z).translation(pos),
-            Some(box_body),
+/// The bodies of `w` in a rapier world without colliders (mass properties given directly),
+/// at the same step and parameters.
+fn limit(w: &RodWorld) -> PhysicsWorld {
+    let mut p = PhysicsWorld::new();
+    p.gravity = w.physics.gravity;
+    p.integration_parameters = w.physics.integration_parameters;
+    for (h, shape, mat) in w.dem.rods() {
+        let rb = &w.physics.bodies[h.body];
+        let density = w.dem.materials().get(mat).density;
+        let (ix, iz) = shape.principal_inertia(density);
+        let mprops = rapier3d_f64::parry::mass_properties::MassProperties::new(
+            Vector::ZERO,
+            shape.mass(density),
+            Vector::new(ix, ix, iz),
+        );
+        p.bodies.insert(
+            RigidBodyBuilder::dynamic()
+                .pose(*rb.position())
+                .linvel(rb.linvel())
+                .angvel(rb.angvel())
+                .additional_mass_properties(mprops)
+                .gyroscopic_forces_enabled(true)
+                .can_sleep(false),
         );
     }
-    for (c, a, v) in rods {
-        let rb = RodBuilder::new(R, L, MaterialId(0))
-            .translation(c)
-            .axis(a)
-            .linvel(v);
-        w.insert(
-            rb.body(),
-            ColliderBuilder::capsule_z(0.5 * L, R)
-                .density(1190.0)
-                .friction(0.3)
-                .restitution(0.9),
+    p
+}
+
+/// One measurement: seconds per step, the DEM stage and rapier's step (s), contacts per step.
+struct Timing {
+    step: f64,
+    dem: f64,
+    rapier: f64,
+    contacts: f64,
+}
+
+fn time_dem(w: &mut RodWorld, steps: usize) -> Timing {
+    let (mut t_dem, mut t_rapier, mut contacts) = (0.0, 0.0, 0usize);
+    let start = Instant::now();
+    for _ in 0..steps {
+        let t0 = Instant::now();
+        let p = &mut w.physics;
+        w.dem.apply_forces(
+            &p.integration_parameters,
+            &mut p.bodies,
+            &mut p.colliders,
+            &p.narrow_phase,
         );
+        let t1 = Instant::now();
+        w.physics.step_with_events(&w.dem.hooks(), &());
+        t_dem += (t1 - t0).as_secs_f64();
+        t_rapier += t1.elapsed().as_secs_f64();
+        contacts += w.dem.contacts().len();
     }
-    w.integration_parameters.length_unit = 2.0 * R;
-    w
+    let n = steps as f64;
+    Timing {
+        step: start.elapsed().as_secs_f64() / n,
+        dem: t_dem / n,
+        rapier: t_rapier / n,
+        contacts: contacts as f64 / n,
+    }
+}
+
+fn time_limit(p: &mut PhysicsWorld, steps: usize) -> f64 {
+    let start = Instant::now();
+    for _ in 0..steps {
+        p.step();
+    }
+    start.elapsed().as_secs_f64() / steps as f64
+}
+
+fn median(mut v: Vec<f64>) -> f64 {
+    v.sort_by(f64::total_cmp);
+    v[v.len() / 2]
 }
 
 fn main() {
-    let sizes: Vec<usize> = std::env::args()
-        .skip(1)
-        .filter_map(|a| a.parse().ok())
-        .collect();
-    let sizes = if sizes.is_empty() {
-        vec![10, 100, 1000, 5000]
-    } else {
-        sizes
-    };
-    println!("scene rods  dt(s)     DEM us/step  (contacts  rapier)  rod-steps/s   contacts/step  stock us/step");
-    for (scene, n) in sizes.iter().flat_map(|&n| [("gas", n), ("bed", n)]) {
-        let mut w = if scene == "gas" {
-            dem_scene(n)
+    let mut reps = 3;
+    let mut narrow_phase = false;
+    let mut sizes = Vec::new();
+    let mut args = std::env::args().skip(1);
+    if std::env::args().nth(1).as_deref() == Some("--profile") {
+        // `--profile gas|bed N STEPS`: one scene stepped, for a profiler
+        let a: Vec<String> = std::env::args().skip(2).collect();
+        let (n, steps) = (a[1].parse().unwrap_or(1000), a[2].parse().unwrap_or(1000));
+        let mut w = if a[0] == "gas" {
+            gas(n, false)
         } else {
-            bed_scene(n)
+            bed(n, false)
         };
-        let warm = 200;
-        for _ in 0..warm {
-            w.step();
+        if a.get(3).map(String::as_str) == Some("limit") {
+            let mut p = limit(&w);
+            println!("{} µs/step (limit)", time_limit(&mut p, steps) * 1e6);
+            return;
         }
-        let steps = (2_000_000 / n).clamp(200, 20_000);
-        let (mut t_dem, mut t_rapier, mut contacts) = (0.0, 0.0, 0usize);
-        let start = Instant::now();
-        for _ in 0..steps {
-            let t0 = Instant::now();
-            let p = &mut w.physics;
-            w.dem.apply_forces(
-                &p.integration_parameters,
-                &mut p.bodies,
-                &p.colliders,
-                &p.narrow_phase,
+        if a.get(3).map(String::as_str) == Some("disable") {
+            let handles: Vec<_> = w.dem.rods().map(|r| r.0.collider).collect();
+            for h in handles {
+                w.physics.colliders[h].set_enabled(false);
+            }
+        }
+        let t = time_dem(&mut w, steps);
+        println!("{} µs/step (DEM {} µs)", t.step * 1e6, t.dem * 1e6);
+        return;
+    }
+    while let Some(a) = args.next() {
+        match a.as_str() {
+            "--reps" => reps = args.next().and_then(|s| s.parse().ok()).unwrap_or(3),
+            "--narrow-phase" => narrow_phase = true,
+            s => match s.parse() {
+                Ok(n) => sizes.push(n),
+                Err(_) => {
+                    eprintln!("bench: unknown argument {s:?} (sizes, --reps N, --narrow-phase)");
+                    std::process::exit(2);
+                }
+            },
+        }
+    }
+    if sizes.is_empty() {
+        sizes = vec![1000, 10_000, 50_000, 100_000];
+    }
+    println!(
+        "candidates: {}; {reps} repetitions, interleaved; median (min-max) of rod-steps per second\n",
+        if narrow_phase { "narrow phase (hooks)" } else { "neighbour list" }
+    );
+    println!("| scene | rods | rod-steps/s | DEM stage µs/step | rapier step µs/step | contacts/step | list builds | limit rod-steps/s | ratio to limit |");
+    println!("|---|---:|---:|---:|---:|---:|---:|---:|---:|");
+    for &n in &sizes {
+        let mut worlds = [gas(n, narrow_phase), bed(n, narrow_phase)];
+        let mut limits: Vec<PhysicsWorld> = worlds.iter().map(limit).collect();
+        // warm up: the first steps build lists and settle the bed
+        for w in worlds.iter_mut() {
+            for _ in 0..100 {
+                w.step();
+            }
+        }
+        let steps = (3_000_000 / n).clamp(30, 3000);
+        let mut results: Vec<Vec<(Timing, f64)>> = vec![Vec::new(), Vec::new()];
+        for _ in 0..reps {
+            for (k, w) in worlds.iter_mut().enumerate() {
+                let t = time_dem(w, steps);
+                let l = time_limit(&mut limits[k], steps);
+                results[k].push((t, l));
+            }
+        }
+        for (k, name) in ["gas", "bed"].iter().enumerate() {
+            let r = &results[k];
+            let rate: Vec<f64> = r.iter().map(|(t, _)| n as f64 / t.step).collect();
+            let limit_rate: Vec<f64> = r.iter().map(|(_, l)| n as f64 / l).collect();
+            let ratio: Vec<f64> = r.iter().map(|(t, l)| l / t.step).collect();
+            let (lo, hi) = rate
+                .iter()
+                .fold((f64::INFINITY, 0.0f64), |a, &x| (a.0.min(x), a.1.max(x)));
+            println!(
+                "| {name} | {n} | {:.2} M ({:.2}-{:.2}) | {:.1} | {:.1} | {:.1} | {} | {:.2} M | {:.2} ({:.2}-{:.2}) |",
+                median(rate.clone()) * 1e-6,
+                lo * 1e-6,
+                hi * 1e-6,
+                median(r.iter().map(|(t, _)| t.dem).collect()) * 1e6,
+                median(r.iter().map(|(t, _)| t.rapier).collect()) * 1e6,
+                median(r.iter().map(|(t, _)| t.contacts).collect()),
+                worlds[k].dem.list_builds(),
+                median(limit_rate) * 1e-6,
+                median(ratio.clone()),
+                ratio.iter().copied().fold(f64::INFINITY, f64::min),
+                ratio.iter().copied().fold(0.0, f64::max),
             );
-            let t1 = Instant::now();
-            w.physics.step_with_events(&w.dem.hooks(), &());
-            t_dem += (t1 - t0).as_secs_f64();
-            t_rapier += t1.elapsed().as_secs_f64();
-            contacts += w.dem.contacts().len();
         }
-        let per_step = start.elapsed().as_secs_f64() / steps as f64;
-        if std::env::var("COUNT_PAIRS").is_ok() {
-            let np = &w.physics.narrow_phase;
-            let walls = np
-                .contact_pairs()
-                .filter(|p| {
-                    let c1 = &w.physics.colliders[p.collider1];
-                    let c2 = &w.physics.colliders[p.collider2];
-                    c1.shape().as_cuboid().is_some() || c2.shape().as_cuboid().is_some()
-                })
-                .count();
-            eprintln!("pairs {} (with walls {walls})", np.contact_pairs().count());
-        }
-        let stock = if scene == "gas" {
-            let mut s = stock_scene(n);
-            for _ in 0..20 {
-                s.step();
-            }
-            let stock_steps = (200_000 / n).clamp(20, 2000);
-            let start = Instant::now();
-            for _ in 0..stock_steps {
-                s.step();
-            }
-            start.elapsed().as_secs_f64() / stock_steps as f64
-        } else {
-            f64::NAN
-        };
-        println!(
-            "{scene:5} {n:5} {:.2e} {:10.1}  ({:8.1} {:8.1})  {:11.3e}  {:12.1}  {:13.1}",
-            w.time_step(),
-            per_step * 1e6,
-            t_dem / steps as f64 * 1e6,
-            t_rapier / steps as f64 * 1e6,
-            n as f64 / per_step,
-            contacts as f64 / steps as f64,
-            stock * 1e6
-        );
     }
 }

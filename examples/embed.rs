@@ -63,7 +63,7 @@ fn main() -> Result<(), DemError> {
     let steps = 250_000; // 50 ms
     let start = std::time::Instant::now();
     for _ in 0..steps {
-        dem.apply_forces(&params, &mut bodies, &colliders, &narrow_phase);
+        dem.apply_forces(&params, &mut bodies, &mut colliders, &narrow_phase);
         pipeline.step(
             gravity,
             &params,

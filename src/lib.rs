@@ -33,7 +33,7 @@
 //! dem.configure(&mut world.integration_parameters, 2e-7);
 //! for _ in 0..1000 {
 //!     dem.apply_forces(&world.integration_parameters, &mut world.bodies,
-//!         &world.colliders, &world.narrow_phase);
+//!         &mut world.colliders, &world.narrow_phase);
 //!     world.step_with_events(&dem.hooks(), &());
 //! }
 //! # Ok::<(), rapier_rods::DemError>(())

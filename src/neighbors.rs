@@ -175,6 +175,17 @@ impl NeighborList {
         &mut self.wall_pairs
     }
 
+    /// Calls `f` with every rod whose box at the last build (grown by its radius and half the
+    /// skin) meets `aabb`.
+    pub fn rods_in(&self, aabb: &Aabb, mut f: impl FnMut(usize)) {
+        if self.tree.is_empty() {
+            return;
+        }
+        for leaf in self.tree.intersect_aabb(aabb) {
+            f(leaf as usize);
+        }
+    }
+
     /// Whether the displacement bound requires a rebuild now, given how far (m) the wall that
     /// moved most has moved since the last build.
     pub fn needs_rebuild(&self, rods: &RodsView, wall_moved: f64) -> bool {

@@ -191,33 +191,37 @@ impl RodBuilder {
         Ok(())
     }
 
-    /// The rapier body builder.
-    pub fn body(&self) -> RigidBodyBuilder {
+    /// The rapier body builder, carrying the rod's exact mass properties at `density` (the
+    /// collider is massless: the DEM may detach it from the body and attach it again, see
+    /// [`crate::DemPipeline`], without changing the body's mass).
+    pub fn body(&self, density: f64) -> RigidBodyBuilder {
         let kind = if self.fixed {
             RigidBodyType::Fixed
         } else {
             RigidBodyType::Dynamic
         };
-        RigidBodyBuilder::new(kind)
-            .pose(self.pose)
-            .linvel(self.linvel)
-            .angvel(self.angvel)
-            .gyroscopic_forces_enabled(true)
-            .can_sleep(false)
-            .linear_damping(0.0)
-            .angular_damping(0.0)
-    }
-
-    /// The rapier collider builder, with the rod's exact mass properties at `density`.
-    pub fn collider(&self, density: f64) -> ColliderBuilder {
         let (ix, iz) = self.shape.principal_inertia(density);
         let mprops = MassProperties::new(
             Vector::ZERO,
             self.shape.mass(density),
             Vector::new(ix, ix, iz),
         );
+        RigidBodyBuilder::new(kind)
+            .pose(self.pose)
+            .linvel(self.linvel)
+            .angvel(self.angvel)
+            .additional_mass_properties(mprops)
+            .gyroscopic_forces_enabled(true)
+            .can_sleep(false)
+            .linear_damping(0.0)
+            .angular_damping(0.0)
+    }
+
+    /// The rapier collider builder: a massless capsule along the local z axis (the body
+    /// carries the mass, see [`RodBuilder::body`]), with the hook flags of [`crate::DemHooks`].
+    pub fn collider(&self) -> ColliderBuilder {
         ColliderBuilder::capsule_z(0.5 * self.shape.length, self.shape.radius)
-            .mass_properties(mprops)
+            .density(0.0)
             .active_hooks(ActiveHooks::FILTER_CONTACT_PAIRS | ActiveHooks::MODIFY_SOLVER_CONTACTS)
     }
 }

@@ -279,7 +279,9 @@ impl RodWorld {
             params.length_unit = unit;
         }
         self.physics.integration_parameters = params;
-        self.dem.use_rapier_contacts(&mut self.physics.colliders);
+        let p = &mut self.physics;
+        self.dem
+            .use_rapier_contacts(&mut p.bodies, &mut p.colliders);
         self.model = ContactModel::Rapier;
         self.primed = true;
     }
@@ -323,7 +325,7 @@ impl RodWorld {
         self.dem.apply_forces(
             &p.integration_parameters,
             &mut p.bodies,
-            &p.colliders,
+            &mut p.colliders,
             &p.narrow_phase,
         );
         self.physics.step_with_events(&self.dem.hooks(), &());

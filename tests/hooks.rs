@@ -62,7 +62,7 @@ fn dem_and_stock_pairs(source: CandidateSource) {
         dem.apply_forces(
             &world.integration_parameters,
             &mut world.bodies,
-            &world.colliders,
+            &mut world.colliders,
             &world.narrow_phase,
         );
         world.step_with_events(&dem.hooks(), &());

@@ -56,7 +56,7 @@ fn apply_forces_does_not_allocate() {
     w.dem.apply_forces(
         &p.integration_parameters,
         &mut p.bodies,
-        &p.colliders,
+        &mut p.colliders,
         &p.narrow_phase,
     );
     let before = ALLOCATIONS.load(Ordering::Relaxed);
@@ -65,7 +65,7 @@ fn apply_forces_does_not_allocate() {
         w.dem.apply_forces(
             &p.integration_parameters,
             &mut p.bodies,
-            &p.colliders,
+            &mut p.colliders,
             &p.narrow_phase,
         );
     }

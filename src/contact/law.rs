@@ -23,7 +23,7 @@
 //! centroid, each with half the force and half the dashpot: the same force and moment as one
 //! point, and a distributed dashpot's resistance to rocking about the centroid.
 
-use super::damping::{linear_damping_coefficient, ContactEnd};
+use super::damping::ContactEnd;
 use super::geometry::{Contact, LinePart};
 use super::pattern::ContactPattern;
 use super::rolling::{rolling_resistance, Roll, RollingAxis};
@@ -136,15 +136,6 @@ impl Kinematics {
     }
 }
 
-/// A force acting at one point: on the first body, its opposite on the second.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct PointForce {
-    /// Application point (m).
-    pub point: Vector,
-    /// Force on the first body (N).
-    pub force: Vector,
-}
-
 /// The outcome of one contact between two bodies.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ContactForces {
@@ -160,10 +151,18 @@ pub struct ContactForces {
     pub point: Vector,
     /// Normal force (N, positive when pushing the bodies apart).
     pub normal_force: f64,
+    /// The part of the normal force the line part carries (N).
+    pub line_force: f64,
     /// Tangential force on the first body (N).
     pub tangential_force: Vector,
     /// Rolling-resistance torque on the first body (N m), a couple.
     pub rolling_torque: Vector,
+    /// Total force on the first body (N); the second body gets its opposite.
+    pub force: Vector,
+    /// Total torque on the first body about its centre of mass (N m).
+    pub torque1: Vector,
+    /// Total torque on the second body about its centre of mass (N m).
+    pub torque2: Vector,
     /// Approach speed of the two bodies' material points at the contact point (m/s,
     /// positive when closing), at the positions' time.
     pub approach_speed: f64,
@@ -175,33 +174,24 @@ pub struct ContactForces {
     pub normal_dissipation: f64,
     /// Rate at which friction and the tangential and rolling dashpots take energy (W).
     pub tangential_dissipation: f64,
-    /// The forces: the normal force at up to four points (a line acts at two, a wall adds
-    /// two caps), the tangential force at the contact point.
-    pub parts: [Option<PointForce>; 5],
 }
 
-/// One loaded spot: its elastic force and the stiffness and form its damping takes.
-#[derive(Clone, Copy, Debug)]
-struct Spot {
-    point: Vector,
-    elastic: f64,
-    /// The spot's spring: `k` of eq 5 (N/m) for a linear spot, the Hertz constant of eq 8
-    /// (N/m^1.5) for a point.
-    stiffness: f64,
-    /// The spot's overlap (m).
-    overlap: f64,
-    linear: bool,
-}
-
-impl Spot {
-    /// The tangent stiffness `dF/dδ` (N/m).
-    fn tangent_stiffness(&self) -> f64 {
-        if self.linear {
-            self.stiffness
-        } else {
-            1.5 * self.elastic / self.overlap
-        }
-    }
+/// The loaded spots of a contact, at most four: the line's two Gauss points, then the points.
+#[derive(Clone, Copy, Debug, Default)]
+struct Spots {
+    /// Offset of each spot from the contact point (m).
+    offset: [Vector; 4],
+    elastic: [f64; 4],
+    /// `c` of eq 5 per unit `sqrt(m)` (linear), or `α sqrt(k) δ^(1/4)` of eq 8 (Hertz).
+    damping_per_root_mass: [f64; 4],
+    /// Tangent stiffness `dF/dδ` (N/m).
+    tangent: [f64; 4],
+    overlap: [f64; 4],
+    /// Damping impulse since the onset per unit `c δ`: 1 linear, 4/5 Tsuji.
+    onset_share: [f64; 4],
+    count: usize,
+    line_force: f64,
+    energy: f64,
 }
 
 /// Elastic force of a line contact whose stiffness per unit length is that of length
@@ -222,43 +212,68 @@ fn line_elastic(law: LineLaw, line: &LinePart, e_star: f64) -> (f64, f64) {
     }
 }
 
-/// The loaded spots of a contact: the line's two Gauss points, then the points.
-fn spots(contact: &Contact, law: LineLaw, e_star: f64) -> ([Option<Spot>; 4], f64) {
-    let mut out = [None; 4];
-    let mut energy = 0.0;
+/// The loaded spots of a contact, their elastic forces and damping factors, with offsets
+/// from the force-weighted contact point (returned).
+fn spots(contact: &Contact, law: LineLaw, pair: &PairConstants) -> (Spots, Vector) {
+    let mut s = Spots::default();
+    let mut points = [Vector::ZERO; 4];
+    let e_star = pair.e_star;
     if let Some(line) = contact.line {
-        let (elastic, k) = line_elastic(law, &line, e_star);
-        let (elastic, k) = (elastic * line.weight, k * line.weight);
+        let (elastic, k) = match line.spring_per_length.filter(|k| k.is_finite()) {
+            Some(kappa) => (
+                kappa * line.profile.integral * line.weight,
+                kappa * line.profile.loaded_length * line.weight,
+            ),
+            None => {
+                let (f, k) = line_elastic(law, &line, e_star);
+                (f * line.weight, k * line.weight)
+            }
+        };
         if elastic > 0.0 {
             let offset = line.direction * (line.profile.loaded_length / (2.0 * 3f64.sqrt()));
             let mean = line.profile.integral / line.profile.loaded_length;
-            for (i, sign) in [-1.0, 1.0].into_iter().enumerate() {
-                out[i] = Some(Spot {
-                    point: line.center + offset * sign,
-                    elastic: 0.5 * elastic,
-                    stiffness: 0.5 * k,
-                    overlap: mean,
-                    linear: true,
-                });
+            // each Gauss point: half the force and half the spring, and its share of the mass:
+            // c_i = 2 ζ sqrt(m_i k/2), with m_i = m F_i/F applied by the caller
+            let c = pair.damping_ratio * (2.0 * k).sqrt();
+            for sign in [-1.0, 1.0] {
+                let i = s.count;
+                points[i] = line.center + offset * sign;
+                s.elastic[i] = 0.5 * elastic;
+                s.tangent[i] = 0.5 * k;
+                s.damping_per_root_mass[i] = c;
+                s.overlap[i] = mean;
+                s.onset_share[i] = 1.0;
+                s.count += 1;
             }
-            energy += 0.5 * elastic * line.profile.integral_sq / line.profile.integral;
+            s.line_force = elastic;
+            s.energy += 0.5 * elastic * line.profile.integral_sq / line.profile.integral;
         }
     }
-    for (slot, part) in out[2..].iter_mut().zip(contact.points.iter()) {
-        if let Some(p) = part {
-            let k = p.weight * e_star * p.stiffness_per_modulus;
-            let elastic = k * p.overlap * p.overlap.sqrt();
-            *slot = Some(Spot {
-                point: p.point,
-                elastic,
-                stiffness: k,
-                overlap: p.overlap,
-                linear: false,
-            });
-            energy += 0.4 * elastic * p.overlap;
+    for p in contact.points.iter().flatten() {
+        let k = p.weight * e_star * p.stiffness_per_modulus;
+        let root = p.overlap.sqrt();
+        let elastic = k * p.overlap * root;
+        let i = s.count;
+        points[i] = p.point;
+        s.elastic[i] = elastic;
+        s.tangent[i] = 1.5 * k * root;
+        s.damping_per_root_mass[i] = pair.alpha * k.sqrt() * root.sqrt();
+        s.overlap[i] = p.overlap;
+        s.onset_share[i] = 0.8;
+        s.count += 1;
+        s.energy += 0.4 * elastic * p.overlap;
+    }
+    let total: f64 = s.elastic[..s.count].iter().sum();
+    let mut point = Vector::ZERO;
+    if total > 0.0 {
+        for (p, e) in points.iter().zip(&s.elastic).take(s.count) {
+            point += *p * (e / total);
+        }
+        for (o, p) in s.offset.iter_mut().zip(&points).take(s.count) {
+            *o = *p - point;
         }
     }
-    (out, energy)
+    (s, point)
 }
 
 /// The forces of one contact of body 1 on body 2, updating the contact's `state`; `None` if
@@ -273,64 +288,52 @@ pub fn contact_forces(
     state: &mut ContactState,
 ) -> Option<ContactForces> {
     let n = contact.normal;
-    let (spots, mut elastic_energy) = spots(contact, settings.line_law, pair.e_star);
-    let total: f64 = spots.iter().flatten().map(|s| s.elastic).sum();
+    let (spots, point) = spots(contact, settings.line_law, pair);
+    let total: f64 = spots.elastic[..spots.count].iter().sum();
     if total <= 0.0 {
         return None;
     }
-    let point = spots
-        .iter()
-        .flatten()
-        .fold(Vector::ZERO, |acc, s| acc + s.point * (s.elastic / total));
     let inv_normal = b1.inv_effective_mass(point, n) + b2.inv_effective_mass(point, n);
     if inv_normal <= 0.0 {
         return None;
     }
     let normal_mass = 1.0 / inv_normal;
     let dt = settings.dt;
-    let mut parts = [None; 5];
+    // relative velocity of the material points at the contact point, and the relative spin:
+    // at a spot d away, v(d) = v + w × d
+    let (r1, r2) = (point - b1.com, point - b2.com);
+    let v = (b1.linvel + b1.angvel.cross(r1)) - (b2.linvel + b2.angvel.cross(r2));
+    let v_now =
+        (b1.linvel_now + b1.angvel_now.cross(r1)) - (b2.linvel_now + b2.angvel_now.cross(r2));
+    let w_now = b1.angvel_now - b2.angvel_now;
+    let approach_now = -v_now.dot(n);
+    let root_mass_per_total = (normal_mass / total).sqrt();
     let (mut normal_force, mut normal_dissipation, mut normal_stiffness) = (0.0, 0.0, 0.0);
-    for (part, spot) in parts.iter_mut().zip(&spots) {
-        let Some(spot) = spot else { continue };
-        let mass = normal_mass * spot.elastic / total;
-        let rate = -(b1.velocity_now_at(spot.point) - b2.velocity_now_at(spot.point)).dot(n);
-        // `c` of eq 5 or `α sqrt(m k) δ^(1/4)` of eq 8, and the damping impulse since the
-        // onset per unit `c × δ`: 1 for the linear dashpot, 4/5 for Tsuji's.
-        let (c, onset_share) = if spot.linear {
-            (
-                linear_damping_coefficient(mass, spot.stiffness, pair.damping_ratio),
-                1.0,
-            )
-        } else {
-            (
-                pair.alpha * (mass * spot.stiffness).sqrt() * spot.overlap.sqrt().sqrt(),
-                0.8,
-            )
-        };
+    let mut moment = Vector::ZERO;
+    for i in 0..spots.count {
+        let (elastic, overlap, d) = (spots.elastic[i], spots.overlap[i], spots.offset[i]);
+        // the spot's share of the contact point's mass, m × F_i/F, under the square root
+        let c = spots.damping_per_root_mass[i] * root_mass_per_total * elastic.sqrt();
+        let rate = approach_now - w_now.cross(d).dot(n);
         let mut damping = c * rate;
         // Onset correction. The dashpot force rises steeply when the contact begins, inside a
         // step (it jumps to c δ̇ for eq 5, and grows as δ^(1/4) for eq 8). The force at t_n
         // stands for [t_n - Δt/2, t_n + Δt/2], while the exact damping impulse since the
         // onset is `onset_share × c × δ_n`: a contact that began during the last step
         // (δ < δ̇ Δt) gets the difference.
-        if rate > 0.0 && spot.overlap < rate * dt {
-            damping += c * (onset_share * spot.overlap - 0.5 * rate * dt) / dt;
+        if rate > 0.0 && overlap < rate * dt {
+            damping += c * (spots.onset_share[i] * overlap - 0.5 * rate * dt) / dt;
         }
-        let mut force = spot.elastic + damping;
+        let mut force = elastic + damping;
         if pair.end == ContactEnd::NonTensile {
             force = force.max(0.0);
         }
         normal_force += force;
-        normal_dissipation += (force - spot.elastic) * rate;
-        normal_stiffness += spot.tangent_stiffness();
-        *part = Some(PointForce {
-            point: spot.point,
-            force: n * force,
-        });
+        normal_dissipation += (force - elastic) * rate;
+        normal_stiffness += spots.tangent[i];
+        moment += d.cross(n) * force;
     }
 
-    let v = b1.velocity_at(point) - b2.velocity_at(point);
-    let v_now = b1.velocity_now_at(point) - b2.velocity_now_at(point);
     let slip_velocity = v - n * v.dot(n);
     let slip_now = v_now - n * v_now.dot(n);
     let direction = [slip_velocity, rotate_into_plane(state.tangential_force, n)]
@@ -366,13 +369,9 @@ pub fn contact_forces(
             pair.tangential_damping_ratio,
         ),
     };
-    elastic_energy += tangential.stored_energy;
+    let mut elastic_energy = spots.energy + tangential.stored_energy;
     let mut tangential_dissipation =
         -tangential.force.dot(slip_now) - (tangential.stored_energy - stored_before) / dt;
-    parts[4] = Some(PointForce {
-        point,
-        force: tangential.force,
-    });
 
     let mut rolling_torque = Vector::ZERO;
     match rolling {
@@ -382,7 +381,7 @@ pub fn contact_forces(
             let roll = Roll {
                 axis,
                 rate: (b1.angvel - b2.angvel).dot(u),
-                rate_now: (b1.angvel_now - b2.angvel_now).dot(u),
+                rate_now: w_now.dot(u),
                 inertia: if inv_inertia > 0.0 {
                     1.0 / inv_inertia
                 } else {
@@ -404,6 +403,11 @@ pub fn contact_forces(
         _ => state.rolling_torque = Vector::ZERO,
     }
 
+    // the normal forces act at the spots (their moment about the contact point), the
+    // tangential force at the contact point
+    let force = n * normal_force + tangential.force;
+    let torque1 = r1.cross(force) + moment + rolling_torque;
+    let torque2 = -(r2.cross(force) + moment + rolling_torque);
     Some(ContactForces {
         pattern: contact.pattern,
         normal: n,
@@ -411,13 +415,16 @@ pub fn contact_forces(
         contact_length: contact.line_length(),
         point,
         normal_force,
+        line_force: spots.line_force,
         tangential_force: tangential.force,
         rolling_torque,
-        approach_speed: -v_now.dot(n),
+        force,
+        torque1,
+        torque2,
+        approach_speed: approach_now,
         normal_mass,
         elastic_energy,
         normal_dissipation,
         tangential_dissipation,
-        parts,
     })
 }

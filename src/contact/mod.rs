@@ -33,7 +33,7 @@ pub mod tangential;
 
 pub use damping::ContactEnd;
 pub use geometry::{Contact, Junctions, LinePart, PointPart};
-pub use law::{contact_forces, ContactForces, Kinematics, LawSettings, PairConstants, PointForce};
+pub use law::{contact_forces, ContactForces, Kinematics, LawSettings, PairConstants};
 pub use pattern::ContactPattern;
 pub use rolling::RollingAxis;
 pub use state::ContactState;

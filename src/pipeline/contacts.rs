@@ -3,12 +3,12 @@
 //! here allocates once its buffers are warm.
 
 use super::{CandidateSource, ContactOther, ContactRecord, RodEntry, WallEntry};
-use crate::contact::geometry::{rod_rod_contact, Contact, RodAxis};
+use crate::contact::geometry::{rod_rod_contact, RodAxis};
 use crate::contact::stiffness::line_fit_half_width;
 use crate::contact::{
     contact_forces, ContactState, Kinematics, LawSettings, PairConstants, RollingAxis,
 };
-use crate::neighbors::{to_local, ListedWall, NeighborList, RodsView};
+use crate::neighbors::{ListedWall, NeighborList, RodsView};
 use crate::registry::{EntityKind, Registry};
 use rapier3d_f64::dynamics::{RigidBody, RigidBodySet};
 use rapier3d_f64::geometry::{ColliderSet, NarrowPhase};
@@ -40,6 +40,15 @@ pub(crate) struct ContactStage {
     wall_moved: Vec<f64>,
     rod_candidates: Vec<(u32, u32)>,
     wall_candidates: Vec<(u32, u32)>,
+    /// Each rod's kinematics, computed at its first contact of the step.
+    kinematics: Vec<Kinematics>,
+    /// The step at which each `kinematics` entry was computed.
+    kinematics_step: Vec<u64>,
+    step: u64,
+    /// The line spring per unit length (N/m²) of each rod on each wall material (NaN: not yet
+    /// computed), `rod × materials + material`: constant, so computed once.
+    wall_springs: Vec<f64>,
+    pub proxies: super::proxies::Proxies,
 }
 
 impl ContactStage {
@@ -51,24 +60,37 @@ impl ContactStage {
         self.had_force.push(false);
         self.movable.push(true);
         self.present.push(true);
+        self.kinematics.push(Kinematics::immovable(Vector::ZERO));
+        self.kinematics_step.push(u64::MAX);
+        self.proxies
+            .add_rod([axis.point(-axis.half_length), axis.point(axis.half_length)]);
     }
 
-    /// One step's contacts and forces.
+    /// One step's contacts and forces; with `use_proxies`, the rod colliders' proxies are
+    /// kept up to date (see [`super::proxies`]).
+    #[allow(clippy::too_many_arguments)]
     pub fn run(
         &mut self,
         ctx: StageContext,
         skin: f64,
         source: CandidateSource,
+        use_proxies: bool,
         bodies: &mut RigidBodySet,
-        colliders: &ColliderSet,
+        colliders: &mut ColliderSet,
         narrow_phase: &NarrowPhase,
     ) {
         self.records.clear();
+        self.step += 1;
+        let cells = ctx.rods.len() * ctx.materials;
+        if self.wall_springs.len() != cells {
+            self.wall_springs.clear();
+            self.wall_springs.resize(cells, f64::NAN);
+        }
         for acc in &mut self.accumulated {
             *acc = (Vector::ZERO, Vector::ZERO);
         }
         self.read_rods(ctx.rods, bodies);
-        self.read_walls(ctx.walls, colliders);
+        self.read_walls(&mut *ctx.walls, colliders);
         if self.list.skin() != skin {
             self.list.set_skin(skin);
         }
@@ -96,6 +118,25 @@ impl ContactStage {
                 wall.built_pose = *pose;
             }
         }
+        if use_proxies {
+            let half = 0.5 * skin;
+            if rebuilt || self.proxies.app_changed(colliders, half) {
+                let reach = 2.0 * skin;
+                self.proxies.update_attachments(
+                    ctx.rods,
+                    ctx.registry,
+                    &self.list,
+                    bodies,
+                    colliders,
+                    reach,
+                );
+            }
+            let ends = self
+                .axes
+                .iter()
+                .map(|a| [a.point(-a.half_length), a.point(a.half_length)]);
+            self.proxies.sync(ctx.rods, ends, bodies, colliders, half);
+        }
         self.rod_contacts(&ctx, bodies);
         self.wall_contacts(&ctx, bodies);
         self.write_forces(ctx.rods, bodies);
@@ -117,13 +158,17 @@ impl ContactStage {
         }
     }
 
-    fn read_walls(&mut self, walls: &[WallEntry], colliders: &ColliderSet) {
+    fn read_walls(&mut self, walls: &mut [WallEntry], colliders: &ColliderSet) {
         self.wall_poses.resize(walls.len(), Pose::IDENTITY);
         self.wall_moved.resize(walls.len(), 0.0);
-        for (k, wall) in walls.iter().enumerate() {
+        for (k, wall) in walls.iter_mut().enumerate() {
             let pose = colliders
                 .get(wall.handle.collider)
                 .map_or(wall.built_pose, |c| *c.position());
+            if wall.world_pose != Some(pose) {
+                wall.geometry.transform_into(&pose, &mut wall.world);
+                wall.world_pose = Some(pose);
+            }
             self.wall_poses[k] = pose;
             self.wall_moved[k] = if pose == wall.built_pose {
                 0.0
@@ -187,6 +232,9 @@ impl ContactStage {
             previous_velocity,
             accumulated,
             present,
+            kinematics: kin,
+            kinematics_step: kin_step,
+            step,
             ..
         } = self;
         for pair in list.rod_pairs_mut() {
@@ -207,15 +255,15 @@ impl ContactStage {
                 pair.state = ContactState::default();
                 continue;
             };
-            let (Some(bi), Some(bj)) = (bodies.get(ri.handle.body), bodies.get(rj.handle.body))
-            else {
+            let (Some(ki), Some(kj)) = (
+                cached_kinematics(kin, kin_step, *step, i, ri, bodies, previous_velocity),
+                cached_kinematics(kin, kin_step, *step, j, rj, bodies, previous_velocity),
+            ) else {
                 continue;
             };
-            let (ki, kj) = (
-                kinematics(bi, previous_velocity[i]),
-                kinematics(bj, previous_velocity[j]),
-            );
-            let rolling = RollingAxis::of(a.axis, Some(b.axis), contact.normal, reduced);
+            let rolling = (constants.rolling_friction > 0.0)
+                .then(|| RollingAxis::of(a.axis, Some(b.axis), contact.normal, reduced))
+                .flatten();
             let age = pair.state.steps;
             let Some(forces) = contact_forces(
                 &contact,
@@ -230,8 +278,8 @@ impl ContactStage {
                 continue;
             };
             pair.state.steps = age.saturating_add(1);
-            accumulate(accumulated, i, ki.com, &forces, 1.0);
-            accumulate(accumulated, j, kj.com, &forces, -1.0);
+            accumulate(accumulated, i, &forces, true);
+            accumulate(accumulated, j, &forces, false);
             records.push(ContactRecord {
                 collider1: ri.handle.collider,
                 collider2: rj.handle.collider,
@@ -254,6 +302,10 @@ impl ContactStage {
             accumulated,
             present,
             wall_poses,
+            kinematics: kin,
+            kinematics_step: kin_step,
+            step,
+            wall_springs,
             ..
         } = self;
         for pair in list.wall_pairs_mut() {
@@ -264,25 +316,34 @@ impl ContactStage {
             let pose = &wall_poses[w];
             let constants = &ctx.constants[rod.material.0 * ctx.materials + wall.material.0];
             let width = line_fit_half_width(axis.radius, constants.e_star, ctx.settings.line_law);
-            let local = to_local(axis, pose, 0.0);
             let contact = if present[i] {
-                wall.geometry.contact(pair.feature, &local, width)
+                wall.world.contact(pair.feature, axis, width)
             } else {
                 None
             };
-            let Some(contact) = contact.map(|c| c.transformed(pose)) else {
+            let Some(mut contact) = contact else {
                 pair.state = ContactState::default();
                 continue;
             };
-            let Some(rb) = bodies.get(rod.handle.body) else {
+            if let Some(line) = &mut contact.line {
+                let cell = &mut wall_springs[i * ctx.materials + wall.material.0];
+                if cell.is_nan() {
+                    *cell = wall_line_spring(ctx.settings.line_law, line, constants.e_star);
+                }
+                line.spring_per_length = Some(*cell);
+            }
+            let Some(kr) =
+                cached_kinematics(kin, kin_step, *step, i, rod, bodies, previous_velocity)
+            else {
                 continue;
             };
-            let kr = kinematics(rb, previous_velocity[i]);
             let kw = match wall.handle.body.and_then(|b| bodies.get(b)) {
                 Some(body) => kinematics(body, (body.linvel(), body.angvel())),
                 None => Kinematics::immovable(pose.translation),
             };
-            let rolling = RollingAxis::of(axis.axis, None, contact.normal, axis.radius);
+            let rolling = (constants.rolling_friction > 0.0)
+                .then(|| RollingAxis::of(axis.axis, None, contact.normal, axis.radius))
+                .flatten();
             let age = pair.state.steps;
             let Some(forces) = contact_forces(
                 &contact,
@@ -297,7 +358,7 @@ impl ContactStage {
                 continue;
             };
             pair.state.steps = age.saturating_add(1);
-            accumulate(accumulated, i, kr.com, &forces, 1.0);
+            accumulate(accumulated, i, &forces, true);
             records.push(ContactRecord {
                 collider1: rod.handle.collider,
                 collider2: wall.handle.collider,
@@ -336,21 +397,22 @@ impl ContactStage {
     }
 }
 
-/// Adds a contact's forces and torques to rod `i`'s accumulator, with `sign` +1 for the first
-/// body and -1 for the second.
+/// Adds a contact's force and torque to rod `i`'s accumulator: as the first body
+/// (`first`) or the second.
 fn accumulate(
     accumulated: &mut [(Vector, Vector)],
     i: usize,
-    com: Vector,
     forces: &crate::contact::ContactForces,
-    sign: f64,
+    first: bool,
 ) {
     let acc = &mut accumulated[i];
-    for part in forces.parts.iter().flatten() {
-        acc.0 += part.force * sign;
-        acc.1 += (part.point - com).cross(part.force) * sign;
+    if first {
+        acc.0 += forces.force;
+        acc.1 += forces.torque1;
+    } else {
+        acc.0 -= forces.force;
+        acc.1 += forces.torque2;
     }
-    acc.1 += forces.rolling_torque * sign;
 }
 
 impl ListedWall for WallEntry {
@@ -371,6 +433,41 @@ fn displacement_bound(from: &Pose, to: &Pose, reach: f64) -> f64 {
         .1
         .abs();
     (to.translation - from.translation).length() + 2.0 * (0.5 * turn).sin() * reach
+}
+
+/// Rod `i`'s kinematics for this step, computed at its first use.
+fn cached_kinematics(
+    cache: &mut [Kinematics],
+    stamps: &mut [u64],
+    step: u64,
+    i: usize,
+    rod: &RodEntry,
+    bodies: &RigidBodySet,
+    previous_velocity: &[(Vector, Vector)],
+) -> Option<Kinematics> {
+    if stamps[i] != step {
+        cache[i] = kinematics(bodies.get(rod.handle.body)?, previous_velocity[i]);
+        stamps[i] = step;
+    }
+    Some(cache[i])
+}
+
+/// The spring per unit length (N/m²) of a rod's line on a wall: eq 4's for the rod's cylinder
+/// length (the line's `stiffness_length`), the same for every contact of the pair.
+fn wall_line_spring(
+    law: crate::contact::LineLaw,
+    line: &crate::contact::LinePart,
+    e_star: f64,
+) -> f64 {
+    let (length, radius) = (line.stiffness_length, line.effective_radius);
+    match law {
+        crate::contact::LineLaw::Fitted { max_line_load } => {
+            crate::contact::stiffness::line_stiffness(length, radius, e_star, max_line_load)
+                / length
+        }
+        // the exact law's spring depends on the load: not cached
+        crate::contact::LineLaw::Exact => f64::NAN,
+    }
 }
 
 /// The law's view of a body: dynamic bodies with their inverse mass and inertia, all others
@@ -405,20 +502,5 @@ fn kinematics(rb: &RigidBody, previous: (Vector, Vector)) -> Kinematics {
             angvel_now: w,
             ..Kinematics::immovable(mp.world_com)
         }
-    }
-}
-
-impl Contact {
-    /// The contact moved from a wall's frame into the world by the wall's `pose`.
-    pub fn transformed(mut self, pose: &Pose) -> Contact {
-        self.normal = pose.rotation * self.normal;
-        if let Some(line) = &mut self.line {
-            line.center = pose.transform_point(line.center);
-            line.direction = pose.rotation * line.direction;
-        }
-        for p in self.points.iter_mut().flatten() {
-            p.point = pose.transform_point(p.point);
-        }
-        self
     }
 }

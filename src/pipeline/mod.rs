@@ -12,6 +12,7 @@
 //! which visits every candidate pair each step to ask the hooks; it is kept for comparison.
 
 mod contacts;
+mod proxies;
 
 use crate::contact::geometry::RodAxis;
 use crate::contact::{
@@ -158,6 +159,9 @@ pub(crate) struct WallEntry {
     pub tree: Option<Bvh>,
     /// The collider's pose at the last list build.
     pub built_pose: Pose,
+    /// The features in world coordinates, and the pose they were moved by.
+    pub world: WallGeometry,
+    pub world_pose: Option<Pose>,
     /// Largest distance of a point of the wall from its frame's origin (m; 0: unbounded).
     pub radius: f64,
 }
@@ -175,7 +179,7 @@ pub(crate) struct WallEntry {
 /// dem.insert_rod(RodBuilder::new(2e-3, 0.1, brass), &mut bodies, &mut colliders)?;
 /// dem.configure(&mut params, 1e-6);
 /// loop {
-///     dem.apply_forces(&params, &mut bodies, &colliders, &narrow_phase);
+///     dem.apply_forces(&params, &mut bodies, &mut colliders, &narrow_phase);
 ///     pipeline.step(Vector::new(0.0, 0.0, -9.81), &params, &mut islands, &mut broad_phase,
 ///         &mut narrow_phase, &mut bodies, &mut colliders, &mut ij, &mut mj, &mut sb,
 ///         &mut ccd, &dem.hooks(), &());
@@ -243,14 +247,15 @@ impl DemPipeline {
         Ok(())
     }
 
-    /// The collision groups of DEM colliders under the current candidate source.
+    /// Whether rod colliders are proxies (the neighbour list, not the stock comparison).
+    fn uses_proxies(&self) -> bool {
+        self.settings.candidates == CandidateSource::NeighborList && !self.stock_groups
+    }
+
+    /// The collision groups of DEM walls under the current candidate source.
     fn dem_groups(&self) -> InteractionGroups {
-        if self.settings.candidates == CandidateSource::NeighborList && !self.stock_groups {
-            InteractionGroups::new(
-                DEM_GROUP,
-                Group::ALL.difference(DEM_GROUP),
-                Default::default(),
-            )
+        if self.uses_proxies() {
+            proxies::dem_groups()
         } else {
             InteractionGroups::all()
         }
@@ -267,12 +272,19 @@ impl DemPipeline {
         rod.validate(&what)?;
         self.check_material(rod.material, &what)?;
         let density = self.materials.get(rod.material).density;
-        let body = bodies.insert(rod.body());
-        let collider = colliders.insert_with_parent(
-            rod.collider(density).collision_groups(self.dem_groups()),
-            body,
-            bodies,
-        );
+        let body = bodies.insert(rod.body(density));
+        let collider = if self.uses_proxies() {
+            // a proxy until the rod nears one of the app's colliders (see `proxies`)
+            colliders.insert(
+                rod.collider()
+                    .position(rod.pose)
+                    .collision_groups(proxies::proxy_groups()),
+            )
+        } else {
+            colliders.insert_with_parent(rod.collider(), body, bodies)
+        };
+        // the body's mass now, not at rapier's next step (apps read it before stepping)
+        bodies[body].recompute_mass_properties_from_colliders(colliders);
         let index = self.rods.len();
         let handle = RodHandle {
             body,
@@ -399,6 +411,8 @@ impl DemPipeline {
             radius: geometry.radius(),
             geometry,
             built_pose: pose,
+            world: WallGeometry::default(),
+            world_pose: None,
         });
         self.stage.list.invalidate();
         Ok(handle)
@@ -449,10 +463,14 @@ impl DemPipeline {
         }
     }
 
-    /// Gives every DEM collider rapier's default collision groups, so that rapier's own
-    /// contacts act between rods and walls (the stock-rapier comparison).
-    pub fn use_rapier_contacts(&mut self, colliders: &mut ColliderSet) {
+    /// Gives every DEM collider rapier's default collision groups, with every rod's collider
+    /// attached to its body, so that rapier's own contacts act between rods and walls (the
+    /// stock-rapier comparison).
+    pub fn use_rapier_contacts(&mut self, bodies: &mut RigidBodySet, colliders: &mut ColliderSet) {
         self.stock_groups = true;
+        for rod in &self.rods {
+            colliders.set_parent(rod.handle.collider, Some(rod.handle.body), bodies);
+        }
         for c in self
             .rods
             .iter()
@@ -462,6 +480,21 @@ impl DemPipeline {
             if let Some(co) = colliders.get_mut(c) {
                 co.set_collision_groups(InteractionGroups::all());
             }
+        }
+    }
+
+    /// Whether rod `index`'s collider is attached to its body (near one of the app's
+    /// colliders, or always outside the neighbour list), rather than a proxy.
+    pub fn is_collider_attached(&self, index: usize) -> bool {
+        !self.uses_proxies() || self.stage.proxies.is_attached(index)
+    }
+
+    /// The rod whose collider is `collider` (a rod's collider has no parent body while it is
+    /// a proxy: look the rod up here, e.g. after a ray cast).
+    pub fn rod_of_collider(&self, collider: ColliderHandle) -> Option<RodHandle> {
+        match self.registry.get(collider)?.kind {
+            EntityKind::Rod { index, .. } => Some(self.rods[index as usize].handle),
+            EntityKind::Wall { .. } => None,
         }
     }
 
@@ -520,11 +553,12 @@ impl DemPipeline {
         &mut self,
         params: &IntegrationParameters,
         bodies: &mut RigidBodySet,
-        colliders: &ColliderSet,
+        colliders: &mut ColliderSet,
         narrow_phase: &NarrowPhase,
     ) {
         let skin = self.skin();
         let source = self.settings.candidates;
+        let proxies = self.uses_proxies();
         let ctx = contacts::StageContext {
             rods: &self.rods,
             walls: &mut self.walls,
@@ -538,6 +572,6 @@ impl DemPipeline {
             },
         };
         self.stage
-            .run(ctx, skin, source, bodies, colliders, narrow_phase);
+            .run(ctx, skin, source, proxies, bodies, colliders, narrow_phase);
     }
 }

@@ -9,7 +9,7 @@
 use crate::contact::geometry::{
     rod_edge_contact, rod_face_contact, rod_vertex_contact, Contact, Edge, Face, RodAxis, Vertex,
 };
-use rapier3d_f64::math::Vector;
+use rapier3d_f64::math::{Pose, Vector};
 use rapier3d_f64::parry::bounding_volume::Aabb;
 
 /// Which feature of a wall.
@@ -162,6 +162,44 @@ impl WallGeometry {
             Feature::Edge(i) => rod_edge_contact(rod, &self.edges[i as usize], line_half_width),
             Feature::Vertex(i) => rod_vertex_contact(rod, &self.vertices[i as usize]),
         }
+    }
+
+    /// Writes into `out` these features moved by `pose` (the wall's frame into the world),
+    /// reusing `out`'s buffers: contacts are computed against world features, so a static wall
+    /// is moved once and a rod's axis never is.
+    pub fn transform_into(&self, pose: &Pose, out: &mut WallGeometry) {
+        let point = |p: Vector| pose.transform_point(p);
+        let dir = |v: Vector| pose.rotation * v;
+        out.faces.clear();
+        out.faces.extend(self.faces.iter().map(|f| {
+            let mut g = *f;
+            g.point = point(f.point);
+            g.normal = dir(f.normal);
+            for e in g.boundary.iter_mut() {
+                e.point = point(e.point);
+                e.inward = dir(e.inward);
+            }
+            g
+        }));
+        out.edges.clear();
+        out.edges.extend(self.edges.iter().map(|e| {
+            let mut g = *e;
+            g.start = point(e.start);
+            g.direction = dir(e.direction);
+            for m in g.outside_of.iter_mut() {
+                *m = dir(*m);
+            }
+            g
+        }));
+        out.vertices.clear();
+        out.vertices.extend(self.vertices.iter().map(|v| {
+            let mut g = *v;
+            g.position = point(v.position);
+            for d in g.away.iter_mut() {
+                *d = dir(*d);
+            }
+            g
+        }));
     }
 
     /// Largest distance of a corner from the frame's origin (m), 0 for a half-space: how far

@@ -188,10 +188,9 @@ fn simulate(
         let mut onset_now = false;
         // a rod on a wall loaded both along its generator and on a cap (the shared regime)
         let shared_now = w.contacts().iter().any(|c| {
-            // parts: the line's two Gauss points, then the two caps
             c.pattern().is_wall()
-                && (c.forces.parts[0].is_some() || c.forces.parts[1].is_some())
-                && (c.forces.parts[2].is_some() || c.forces.parts[3].is_some())
+                && c.forces.line_force > 0.0
+                && c.forces.line_force < c.forces.normal_force
         });
         let mut seen = Vec::with_capacity(w.contacts().len());
         for c in w.contacts() {

@@ -68,6 +68,9 @@ pub struct LinePart {
     pub effective_radius: f64,
     /// The loaded part of the stretch.
     pub profile: LineProfile,
+    /// The spring per unit length (N/m²) if known (a cache the pipeline fills for walls,
+    /// whose `stiffness_length` is the rod's), else computed from eq 4 / eq 13.
+    pub spring_per_length: Option<f64>,
     /// Share of the contact this part carries, in (0, 1].
     pub weight: f64,
 }
@@ -89,6 +92,19 @@ pub struct Contact {
 }
 
 impl Contact {
+    /// The contact moved from a wall's frame into the world by the wall's `pose`.
+    pub fn transformed(mut self, pose: &rapier3d_f64::math::Pose) -> Contact {
+        self.normal = pose.rotation * self.normal;
+        if let Some(line) = &mut self.line {
+            line.center = pose.transform_point(line.center);
+            line.direction = pose.rotation * line.direction;
+        }
+        for p in self.points.iter_mut().flatten() {
+            p.point = pose.transform_point(p.point);
+        }
+        self
+    }
+
     /// Loaded length of the line part (m), 0 without one.
     pub fn line_length(&self) -> f64 {
         self.line.map_or(0.0, |l| l.profile.loaded_length)

@@ -318,6 +318,7 @@ fn line_part(
             stiffness_length: hi - lo,
             effective_radius: reduced,
             profile,
+            spring_per_length: None,
             weight: 1.0,
         },
         peak,

@@ -76,6 +76,7 @@ pub fn rod_face_contact(rod: &RodAxis, face: &Face) -> Option<Contact> {
             stiffness_length: 2.0 * h,
             effective_radius: r,
             profile,
+            spring_per_length: None,
             weight: 1.0,
         }
     });
@@ -193,6 +194,7 @@ pub fn rod_edge_contact(rod: &RodAxis, edge: &Edge, line_half_width: f64) -> Opt
                     stiffness_length: 2.0 * rod.half_length,
                     effective_radius: r,
                     profile,
+                    spring_per_length: None,
                     weight,
                 }
             })

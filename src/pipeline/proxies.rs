@@ -1,0 +1,171 @@
+//! Rod colliders under the neighbour list: in rapier's scene for its queries and for the app's
+//! own colliders, without costing rapier a broad-phase update per rod per step.
+//!
+//! A collider attached to a moving body is moved by rapier after every step, and each move
+//! updates its broad-phase leaf: about a quarter of a 1000-rod step when nothing else needs
+//! the rods' colliders (measured, `examples/bench.rs`). So a rod's collider is a **proxy**
+//! while the rod is far from every collider that is not the DEM's: a parentless collider that
+//! the DEM moves to the rod only when the rod's axis ends have moved more than the tolerance
+//! (half the skin) from it, in collision groups that make no pair with anything. Rapier's
+//! queries (ray casts, shape casts, intersection tests, which ignore collision groups unless
+//! the query sets them) see the rod within that tolerance. A rod that comes within reach of
+//! one of the app's own colliders (checked at every neighbour-list build, and whenever such a
+//! collider has moved by half the skin or colliders were added) gets its collider **attached**
+//! to its body again, in groups that meet the app's colliders: rapier's contacts act between
+//! them as in any rapier app. The body carries the rod's mass, so attaching and detaching do
+//! not change it.
+
+use crate::neighbors::NeighborList;
+use crate::pipeline::RodEntry;
+use crate::registry::Registry;
+use crate::DEM_GROUP;
+use rapier3d_f64::dynamics::RigidBodySet;
+use rapier3d_f64::geometry::{ColliderHandle, ColliderSet, Group, InteractionGroups};
+use rapier3d_f64::math::Vector;
+use rapier3d_f64::parry::bounding_volume::{Aabb, BoundingVolume};
+
+/// Groups of a proxy: member of the DEM group, meets nothing.
+pub(crate) fn proxy_groups() -> InteractionGroups {
+    InteractionGroups::new(DEM_GROUP, Group::NONE, Default::default())
+}
+
+/// Groups of an attached rod collider or a DEM wall: meets every collider but the DEM's.
+pub(crate) fn dem_groups() -> InteractionGroups {
+    InteractionGroups::new(
+        DEM_GROUP,
+        Group::ALL.difference(DEM_GROUP),
+        Default::default(),
+    )
+}
+
+/// The proxies' bookkeeping.
+#[derive(Clone, Debug, Default)]
+pub(crate) struct Proxies {
+    /// Whether each rod's collider is attached to its body.
+    attached: Vec<bool>,
+    /// Each proxy's axis end points when it was last moved.
+    synced: Vec<[Vector; 2]>,
+    /// The app's colliders that can move, and their boxes at the last check.
+    moving: Vec<(ColliderHandle, Aabb)>,
+    /// How many colliders the set held at the last check.
+    known_colliders: usize,
+    /// Rods near an app collider, at the last check (scratch).
+    near: Vec<bool>,
+}
+
+impl Proxies {
+    /// Makes room for one more rod, whose collider starts as a proxy at `ends`.
+    pub fn add_rod(&mut self, ends: [Vector; 2]) {
+        self.attached.push(false);
+        self.synced.push(ends);
+        self.near.push(false);
+        self.known_colliders = usize::MAX; // re-check at the next step
+    }
+
+    /// Whether rod `i`'s collider is attached to its body.
+    pub fn is_attached(&self, i: usize) -> bool {
+        self.attached[i]
+    }
+
+    /// Moves every proxy whose rod has moved more than `tolerance` (m) since it was last moved.
+    pub fn sync(
+        &mut self,
+        rods: &[RodEntry],
+        ends: impl Iterator<Item = [Vector; 2]>,
+        bodies: &RigidBodySet,
+        colliders: &mut ColliderSet,
+        tolerance: f64,
+    ) {
+        let limit = tolerance * tolerance;
+        for (i, now) in ends.enumerate() {
+            if self.attached[i] {
+                continue;
+            }
+            let was = self.synced[i];
+            if (now[0] - was[0]).length_squared() <= limit
+                && (now[1] - was[1]).length_squared() <= limit
+            {
+                continue;
+            }
+            let (Some(rb), Some(co)) = (
+                bodies.get(rods[i].handle.body),
+                colliders.get_mut(rods[i].handle.collider),
+            ) else {
+                continue;
+            };
+            co.set_position(*rb.position());
+            self.synced[i] = now;
+        }
+    }
+
+    /// Whether the app's colliders changed enough since the last check that attachments must
+    /// be decided again: colliders added or removed, or one that can move moved by more than
+    /// `tolerance` (m).
+    pub fn app_changed(&self, colliders: &ColliderSet, tolerance: f64) -> bool {
+        if colliders.len() != self.known_colliders {
+            return true;
+        }
+        self.moving.iter().any(|(h, was)| {
+            colliders.get(*h).is_none_or(|c| {
+                let now = c.compute_aabb();
+                (now.mins - was.mins).abs().max_element() > tolerance
+                    || (now.maxs - was.maxs).abs().max_element() > tolerance
+            })
+        })
+    }
+
+    /// Attaches the colliders of rods within `reach` (m) of an app collider and detaches the
+    /// others. `list` holds the rods' bounding-volume tree of the last build.
+    #[allow(clippy::too_many_arguments)]
+    pub fn update_attachments(
+        &mut self,
+        rods: &[RodEntry],
+        registry: &Registry,
+        list: &NeighborList,
+        bodies: &mut RigidBodySet,
+        colliders: &mut ColliderSet,
+        reach: f64,
+    ) {
+        self.near.iter_mut().for_each(|n| *n = false);
+        self.moving.clear();
+        for (handle, co) in colliders.iter() {
+            if registry.get(handle).is_some() || !co.is_enabled() {
+                continue;
+            }
+            let aabb = co.compute_aabb();
+            if co
+                .parent()
+                .and_then(|p| bodies.get(p))
+                .is_some_and(|b| !b.is_fixed())
+            {
+                self.moving.push((handle, aabb));
+            }
+            let near = &mut self.near;
+            list.rods_in(&aabb.loosened(reach), |i| near[i] = true);
+        }
+        self.known_colliders = colliders.len();
+        for (i, rod) in rods.iter().enumerate() {
+            if self.near[i] == self.attached[i] || bodies.get(rod.handle.body).is_none() {
+                continue;
+            }
+            let (handle, body) = (rod.handle.collider, rod.handle.body);
+            if self.near[i] {
+                colliders.set_parent(handle, Some(body), bodies);
+                if let Some(co) = colliders.get_mut(handle) {
+                    co.set_collision_groups(dem_groups());
+                }
+            } else {
+                colliders.set_parent(handle, None, bodies);
+                let pose = *bodies[body].position();
+                if let Some(co) = colliders.get_mut(handle) {
+                    co.set_collision_groups(proxy_groups());
+                    co.set_position(pose);
+                }
+                let axis = pose.rotation * Vector::Z;
+                let h = 0.5 * rod.shape.length;
+                self.synced[i] = [pose.translation - axis * h, pose.translation + axis * h];
+            }
+            self.attached[i] = self.near[i];
+        }
+    }
+}
