@@ -78,9 +78,9 @@ pub use world::{ContactModel, PairLaws, RodWorld, TimeStepReport, STOCK_TIME_STE
 pub mod prelude {
     pub use crate::contact::{ContactEnd, ContactPattern, LineLaw};
     pub use crate::{
-        CandidateSource, ContactModel, ContactRecord, DemError, DemHooks, DemPipeline, DemSettings,
-        Material, MaterialId, MaterialSet, PairProperties, RodBuilder, RodHandle, RodShape,
-        RodWorld, WallBuilder, WallHandle,
+        CandidateSource, ContactModel, ContactOther, ContactRecord, DemError, DemHooks,
+        DemPipeline, DemSettings, Material, MaterialId, MaterialSet, PairProperties, RodBuilder,
+        RodHandle, RodShape, RodWorld, WallBuilder, WallHandle,
     };
     pub use rapier3d_f64::prelude::*;
 }

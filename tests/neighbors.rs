@@ -1,0 +1,185 @@
+//! The neighbour list misses no contact: every step, every pair of rods whose axis segments
+//! are closer than r1 + r2, and every rod penetrating a wall, found by a brute-force search
+//! over all pairs (here, in the test only), is among the contacts the pipeline computed; and
+//! every contact it computed touches. On a gas (fast rods, many rebuilds), a pour (rods falling
+//! into a box and piling up) and a bed (rods at rest, side by side).
+
+mod common;
+use common::*;
+use rapier_rods::contact::geometry::{closest_axis_parameters, RodAxis};
+use rapier_rods::prelude::*;
+use std::collections::BTreeSet;
+
+const RAD: f64 = 1e-3;
+const LEN: f64 = 6e-3;
+
+struct Rng(u64);
+impl Rng {
+    fn next(&mut self) -> f64 {
+        self.0 ^= self.0 << 13;
+        self.0 ^= self.0 >> 7;
+        self.0 ^= self.0 << 17;
+        (self.0 >> 11) as f64 / (1u64 << 53) as f64
+    }
+    fn vector(&mut self) -> Vector {
+        Vector::new(self.next() - 0.5, self.next() - 0.5, self.next() - 0.5) * 2.0
+    }
+}
+
+/// A box of side `side` (m) with its floor at z = 0, rods on a grid inside, random axes and
+/// velocities up to `speed`, starting `lift` above the floor. The material is soft (E = 10 MPa)
+/// so that the step is long and a pour takes few steps: the list does not care.
+fn scene(n: usize, side: f64, speed: f64, gravity: bool, lift: f64) -> RodWorld {
+    let mut materials = MaterialSet::new();
+    let soft = materials
+        .insert("soft", Material::new(1e7, 0.3, 1000.0).unwrap())
+        .unwrap();
+    materials
+        .set_default_pair(PairProperties::new(0.3, 0.5))
+        .unwrap();
+    let (acrylic, abs) = (soft, soft);
+    let mut w = RodWorld::new(materials);
+    w.set_gravity(Vector::ZERO);
+    if gravity {
+        w.set_gravity(Vector::new(0.0, 0.0, -9.81));
+    }
+    for (p, nrm) in [
+        (Vector::ZERO, Vector::Z),
+        (Vector::new(0.0, 0.0, side + lift), -Vector::Z),
+        (Vector::new(-0.5 * side, 0.0, 0.0), Vector::X),
+        (Vector::new(0.5 * side, 0.0, 0.0), -Vector::X),
+        (Vector::new(0.0, -0.5 * side, 0.0), Vector::Y),
+        (Vector::new(0.0, 0.5 * side, 0.0), -Vector::Y),
+    ] {
+        w.insert_wall(WallBuilder::plane(p, nrm, abs)).unwrap();
+    }
+    let cell = LEN + 2.0 * RAD + 1e-4;
+    let per = (side / cell).floor() as usize;
+    assert!(n <= per * per * per, "{n} rods do not fit the box");
+    let mut rng = Rng(0x2545_F491_4F6C_DD1D);
+    for i in 0..n {
+        let (ix, iy, iz) = (i % per, (i / per) % per, i / (per * per));
+        let c = Vector::new(
+            (ix as f64 + 0.5) * cell - 0.5 * side,
+            (iy as f64 + 0.5) * cell - 0.5 * side,
+            (iz as f64 + 0.5) * cell + lift,
+        );
+        w.insert_rod(
+            RodBuilder::new(RAD, LEN, acrylic)
+                .translation(c)
+                .axis(rng.vector())
+                .linvel(rng.vector() * speed),
+        )
+        .unwrap();
+    }
+    w.use_auto_time_step().unwrap();
+    w
+}
+
+/// Touching pairs by brute force: (i, j) rod pairs, (i, wall) rod-wall pairs.
+fn brute_force(w: &RodWorld) -> BTreeSet<(u32, i64)> {
+    let axes: Vec<RodAxis> = w
+        .dem
+        .rods()
+        .map(|(h, shape, _)| {
+            let rb = w.rod_body(h);
+            RodAxis {
+                center: rb.translation(),
+                axis: *rb.rotation() * Vector::Z,
+                half_length: 0.5 * shape.length,
+                radius: shape.radius,
+            }
+        })
+        .collect();
+    let mut touching = BTreeSet::new();
+    for i in 0..axes.len() {
+        for j in i + 1..axes.len() {
+            let (a, b) = (&axes[i], &axes[j]);
+            let (s, t) = closest_axis_parameters(a, b);
+            if (a.point(s) - b.point(t)).length() < a.radius + b.radius {
+                touching.insert((i as u32, j as i64));
+            }
+        }
+        for (k, (wall, _)) in w.dem.walls().enumerate() {
+            let pose = w.physics.colliders[wall.collider].position();
+            let n = pose.rotation * Vector::Z;
+            let a = &axes[i];
+            let lowest = (a.center - pose.translation).dot(n) - a.half_length * a.axis.dot(n).abs();
+            if lowest < a.radius {
+                touching.insert((i as u32, -(k as i64) - 1));
+            }
+        }
+    }
+    touching
+}
+
+fn recorded(w: &RodWorld) -> BTreeSet<(u32, i64)> {
+    w.contacts()
+        .iter()
+        .map(|c| match c.other {
+            ContactOther::Rod(j) => (c.rod1, j as i64),
+            ContactOther::Wall(k, _) => (c.rod1, -(k as i64) - 1),
+        })
+        .collect()
+}
+
+/// Steps `steps` times comparing the contacts with the brute force; returns the list builds
+/// and the largest number of touching pairs seen.
+fn check(mut w: RodWorld, steps: usize) -> (u64, usize) {
+    let mut most = 0;
+    for step in 0..steps {
+        // the contacts of a step are computed from the poses it starts from
+        let expected = brute_force(&w);
+        w.step();
+        let got = recorded(&w);
+        let missed: Vec<_> = expected.difference(&got).collect();
+        let extra: Vec<_> = got.difference(&expected).collect();
+        assert!(
+            missed.is_empty() && extra.is_empty(),
+            "step {step}: missed {missed:?}, not touching {extra:?}"
+        );
+        most = most.max(expected.len());
+    }
+    (w.dem.list_builds(), most)
+}
+
+#[test]
+fn a_gas_misses_no_contact() {
+    // 200 rods at up to 2 m/s in a 50 mm box: the list is rebuilt often
+    let (builds, most) = check(scene(200, 0.05, 2.0, false, 0.0), 3000);
+    println!("gas: {builds} list builds, up to {most} contacts");
+    assert!(builds > 10 && most > 5, "{builds} builds, {most} contacts");
+}
+
+#[test]
+fn a_pour_misses_no_contact() {
+    // 100 rods dropped from 1 mm above a 50 mm box's floor pile up on it (0.11 s)
+    let (builds, most) = check(scene(100, 0.05, 0.3, true, 0.001), 80_000);
+    println!("pour: {builds} list builds, up to {most} contacts");
+    assert!(builds > 5 && most > 20, "{builds} builds, {most} contacts");
+}
+
+#[test]
+fn a_bed_misses_no_contact() {
+    let (mut w, acrylic, _, abs) = world(0.3, 0.6);
+    w.set_gravity(Vector::new(0.0, 0.0, -9.81));
+    w.insert_wall(WallBuilder::plane(Vector::ZERO, Vector::Z, abs))
+        .unwrap();
+    for i in 0..60 {
+        let (row, col) = (i % 10, i / 10);
+        let c = Vector::new(
+            col as f64 * (LEN + 2.0 * RAD + 1e-4),
+            row as f64 * (2.0 * RAD - 1e-8),
+            RAD - 1e-8,
+        );
+        w.insert_rod(
+            RodBuilder::new(RAD, LEN, acrylic)
+                .translation(c)
+                .axis(Vector::X),
+        )
+        .unwrap();
+    }
+    w.use_auto_time_step().unwrap();
+    let (_, most) = check(w, 2000);
+    assert!(most >= 60, "{most} contacts");
+}
