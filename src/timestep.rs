@@ -16,10 +16,14 @@
 //! **Effective mass.** The contact point of a rod can present much less than the rod's mass:
 //! struck at an end across its axis, `1/m = 1/M + (L/2)²/I_x`, a quarter of M for a long rod.
 //! The lever of the normal force about the centre is at most L/2 (the normal passes through
-//! the axis at a cylinder and through the cap's centre at a cap), so the step takes
+//! the axis at a cylinder and through the cap's centre at a cap), so the Hertz patterns take
 //! `1/m_i = 1/M_i + (L_i/2)²/I_x,i` for each free body, summed over the two bodies: every
-//! impact, central or not, then has at least the step's number of steps. Tangentially the
-//! contact point also turns the rod about its axis: `1/m_t,i = 1/M_i + r²/I_z,i + (L_i/2)²/I_x,i`.
+//! point impact, central or not, then has at least the step's number of steps. A line contact
+//! is stiffest when it is longest, and then it is centred (its stiffness grows with its length
+//! ℓ; end-aligned, its lever is (L - ℓ)/2): its duration `π sqrt(m(ℓ)/k(ℓ))` is shortest at
+//! ℓ = L, where `m/k ∝ 1/((1 + 3 (1 - x)²) x)` (x = ℓ/L, I_x ≈ M L²/12) has its minimum, so the
+//! line patterns take the translational masses. Tangentially the contact point also turns the
+//! rod about its axis: `1/m_t,i = 1/M_i + r²/I_z,i + (L_i/2)²/I_x,i`.
 //!
 //! The inclined law is listed at 15°; it is used only above the parallel switch angle
 //! (see [`crate::contact::geometry::rod_rod`]), where its force is at most the line law's.
@@ -76,6 +80,15 @@ impl BodyKind {
                 shape.mass(density)
             },
             inertia: shape.principal_inertia(density),
+        }
+    }
+
+    /// `1/M`, 0 if immovable: the inverse mass a centred line contact presents.
+    pub fn inv_mass(&self) -> f64 {
+        if self.mass.is_finite() {
+            1.0 / self.mass
+        } else {
+            0.0
         }
     }
 
@@ -213,6 +226,7 @@ pub fn pattern_laws(
     let inv_m = rod.inv_normal_mass() + other.map_or(0.0, |o| o.inv_normal_mass());
     let inv_mt = rod.inv_tangential_mass() + other.map_or(0.0, |o| o.inv_tangential_mass());
     let m = 1.0 / inv_m;
+    let m_line = 1.0 / (rod.inv_mass() + other.map_or(0.0, |o| o.inv_mass()));
     let mt = 1.0 / inv_mt;
     let axial_inertia = {
         let inv = 1.0 / rod.inertia.1
@@ -238,6 +252,7 @@ pub fn pattern_laws(
     };
     let linear = |pattern, k: f64| {
         let (tangential_time, rolling_time) = slower(k);
+        let m = m_line;
         PatternLaw {
             pattern,
             k,
