@@ -2,6 +2,11 @@
 //! its recorders, output files and plots. An app that embeds rapier-rods in its own rapier
 //! world does not need it: depend on the crate with `default-features = false`.
 
+pub mod insert;
+pub mod measure;
 pub mod output;
+pub mod packing;
+pub mod region;
 pub mod run;
 pub mod scene;
+pub mod sink;
