@@ -38,6 +38,18 @@ impl Registry {
         self.by_index[i] = Some(entity);
     }
 
+    /// Forgets a collider (its rod or wall was removed).
+    pub fn remove(&mut self, collider: ColliderHandle) {
+        let i = collider.into_raw_parts().0 as usize;
+        if self
+            .by_index
+            .get(i)
+            .is_some_and(|e| e.is_some_and(|e| e.collider == collider))
+        {
+            self.by_index[i] = None;
+        }
+    }
+
     #[inline]
     pub fn get(&self, collider: ColliderHandle) -> Option<&Entity> {
         self.by_index

@@ -119,6 +119,20 @@ impl RodWorld {
         self.dem.insert_rod(rod, &mut p.bodies, &mut p.colliders)
     }
 
+    /// Removes a rod (see [`DemPipeline::remove_rod`]): the other rods keep their indices.
+    pub fn remove_rod(&mut self, rod: RodHandle) -> Result<(), DemError> {
+        let p = &mut self.physics;
+        self.dem.remove_rod(
+            rod,
+            &mut p.bodies,
+            &mut p.colliders,
+            &mut p.islands,
+            &mut p.impulse_joints,
+            &mut p.multibody_joints,
+            &mut p.soft_bodies,
+        )
+    }
+
     /// Adds a wall.
     pub fn insert_wall(&mut self, wall: WallBuilder) -> Result<WallHandle, DemError> {
         let p = &mut self.physics;
@@ -136,7 +150,7 @@ impl RodWorld {
         // Kinds of rod (shape, material, fixed) and how many of each.
         let mut kinds: Vec<(RodShape, MaterialId, bool)> = Vec::new();
         let mut counts: Vec<usize> = Vec::new();
-        for (h, shape, mat) in self.dem.rods() {
+        for (h, shape, mat) in self.dem.present_rods() {
             let fixed = self
                 .physics
                 .bodies
@@ -362,7 +376,7 @@ impl RodWorld {
     /// Kinetic energy of all rods (J).
     pub fn kinetic_energy(&self) -> f64 {
         self.dem
-            .rods()
+            .present_rods()
             .map(|(h, _, _)| self.physics.bodies[h.body].kinetic_energy())
             .sum()
     }
@@ -370,7 +384,7 @@ impl RodWorld {
     /// Potential energy of the rods in gravity, relative to the origin (J).
     pub fn potential_energy(&self) -> f64 {
         self.dem
-            .rods()
+            .present_rods()
             .map(|(h, _, _)| {
                 let rb = &self.physics.bodies[h.body];
                 if rb.is_dynamic() {

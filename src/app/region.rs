@@ -293,7 +293,14 @@ impl Region {
 }
 
 /// `[t0, t1]` narrowed to where `x0 + t dx` lies in `[lo, hi]`; `None` if empty.
-fn clip_slab(x0: f64, dx: f64, lo: f64, hi: f64, t0: f64, t1: f64) -> Option<(f64, f64)> {
+pub(crate) fn clip_slab(
+    x0: f64,
+    dx: f64,
+    lo: f64,
+    hi: f64,
+    t0: f64,
+    t1: f64,
+) -> Option<(f64, f64)> {
     if dx == 0.0 {
         return (lo <= x0 && x0 <= hi).then_some((t0, t1));
     }
@@ -305,7 +312,7 @@ fn clip_slab(x0: f64, dx: f64, lo: f64, hi: f64, t0: f64, t1: f64) -> Option<(f6
 
 /// The `t` where `qa t² + 2 qb t + qc <= 0` (`qa >= 0`), as an interval; unbounded when
 /// `qa = 0` and `qc <= 0` (a line parallel to the cylinder's axis, inside it).
-fn quadratic_interval(qa: f64, qb: f64, qc: f64) -> Option<(f64, f64)> {
+pub(crate) fn quadratic_interval(qa: f64, qb: f64, qc: f64) -> Option<(f64, f64)> {
     if qa == 0.0 {
         return (qc <= 0.0).then_some((f64::NEG_INFINITY, f64::INFINITY));
     }

@@ -53,6 +53,16 @@ impl ContactStage {
         self.present.push(true);
     }
 
+    /// Takes rod `index` out: it is absent from the next list build (forced now) and from the
+    /// last step's records.
+    pub fn remove_rod(&mut self, index: usize) {
+        self.present[index] = false;
+        let i = index as u32;
+        self.records
+            .retain(|r| r.rod1 != i && r.other != ContactOther::Rod(i));
+        self.list.invalidate();
+    }
+
     /// One step's contacts and forces.
     pub fn run(
         &mut self,

@@ -24,8 +24,12 @@ use crate::neighbors::feature_tree;
 use crate::registry::{Entity, EntityKind, Registry};
 use crate::rod::{RodBuilder, RodShape};
 use crate::wall::{Feature, WallBuilder, WallGeometry, WallShape};
-use rapier3d_f64::dynamics::{IntegrationParameters, RigidBodyHandle, RigidBodySet};
+use rapier3d_f64::dynamics::{
+    ImpulseJointSet, IntegrationParameters, IslandManager, MultibodyJointSet, RigidBodyHandle,
+    RigidBodySet, SoftBodySet,
+};
 use rapier3d_f64::geometry::{ColliderHandle, ColliderSet, Group, InteractionGroups, NarrowPhase};
+
 use rapier3d_f64::math::{Pose, Vector};
 use rapier3d_f64::parry::partitioning::Bvh;
 use rapier3d_f64::pipeline::PhysicsHooks;
@@ -148,6 +152,8 @@ pub(crate) struct RodEntry {
     pub handle: RodHandle,
     pub shape: RodShape,
     pub material: MaterialId,
+    /// Taken out by [`DemPipeline::remove_rod`]; the entry stays so that indices are stable.
+    pub removed: bool,
 }
 
 #[derive(Clone, Debug)]
@@ -292,6 +298,7 @@ impl DemPipeline {
             handle,
             shape: rod.shape,
             material: rod.material,
+            removed: false,
         });
         self.stage.add_rod(
             RodAxis {
@@ -404,7 +411,66 @@ impl DemPipeline {
         Ok(handle)
     }
 
-    /// The rods, in insertion order.
+    /// Removes a rod: its body and collider leave rapier's sets, the DEM forgets its
+    /// collider, drops it from the last step's contacts and rebuilds the neighbour list at the
+    /// next step without it. The rod keeps its index (the other rods keep theirs) and stays in
+    /// [`DemPipeline::rods`], marked by [`DemPipeline::is_removed`]. Refused for a handle
+    /// that is not one of this pipeline's rods, or one already removed.
+    #[allow(clippy::too_many_arguments)]
+    pub fn remove_rod(
+        &mut self,
+        rod: RodHandle,
+        bodies: &mut RigidBodySet,
+        colliders: &mut ColliderSet,
+        islands: &mut IslandManager,
+        impulse_joints: &mut ImpulseJointSet,
+        multibody_joints: &mut MultibodyJointSet,
+        soft_bodies: &mut SoftBodySet,
+    ) -> Result<(), DemError> {
+        let field = format!("rods[{}]", rod.index);
+        match self.rods.get(rod.index) {
+            Some(e) if e.handle == rod && !e.removed => {}
+            Some(e) if e.handle == rod => {
+                return Err(DemError::invalid(field, rod.index, "was already removed"))
+            }
+            _ => {
+                return Err(DemError::invalid(
+                    field,
+                    format!("{rod:?}"),
+                    "is not a rod of this pipeline",
+                ))
+            }
+        }
+        bodies.remove(
+            rod.body,
+            islands,
+            colliders,
+            impulse_joints,
+            multibody_joints,
+            soft_bodies,
+            true,
+        );
+        self.registry.remove(rod.collider);
+        self.rods[rod.index].removed = true;
+        self.stage.remove_rod(rod.index);
+        Ok(())
+    }
+
+    /// Whether rod `index` was removed (`false` for an index that is no rod).
+    pub fn is_removed(&self, index: usize) -> bool {
+        self.rods.get(index).is_some_and(|r| r.removed)
+    }
+
+    /// The rods still in the world, in insertion order.
+    pub fn present_rods(&self) -> impl Iterator<Item = (RodHandle, RodShape, MaterialId)> + '_ {
+        self.rods
+            .iter()
+            .filter(|r| !r.removed)
+            .map(|r| (r.handle, r.shape, r.material))
+    }
+
+    /// The rods, in insertion order, removed ones included (so that `rods().nth(i)` is rod
+    /// `i`).
     pub fn rods(&self) -> impl ExactSizeIterator<Item = (RodHandle, RodShape, MaterialId)> + '_ {
         self.rods.iter().map(|r| (r.handle, r.shape, r.material))
     }

@@ -1,0 +1,236 @@
+//! A time series of the bulk measurements over a region, sampled at an interval and written
+//! whole to a CSV file.
+
+use super::{
+    coordination, kinetic_energy, mean_angle_deg, nematic_order, rod_states, volume_fraction,
+    RodState,
+};
+use crate::app::output::{fmt_num, write_atomic, OutputError};
+use crate::app::region::Region;
+use crate::error::DemError;
+use crate::world::RodWorld;
+use rapier3d_f64::math::Vector;
+use std::path::Path;
+
+/// What to measure, as written in scene files. Defaults: `flow_direction` none (no angle
+/// column values), `min_normal_force` 0 N, `start` 0 s.
+///
+/// ```json
+/// { "region": { "box": { "min": [0, -0.05, 0], "max": [0.3, 0.05, 0.03] } },
+///   "interval": 0.01, "flow_direction": [1, 0, 0] }
+/// ```
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MeasureSpec {
+    /// The region measured.
+    pub region: Region,
+    /// Sampling interval (s), > 0.
+    pub interval: f64,
+    /// First sample time (s).
+    #[serde(default)]
+    pub start: f64,
+    /// Direction for the mean angle of the axes (any length).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub flow_direction: Option<[f64; 3]>,
+    /// Contacts at or below this normal force (N) are not counted in the coordination.
+    #[serde(default)]
+    pub min_normal_force: f64,
+}
+
+/// One sample.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct MeasureRow {
+    /// Time (s).
+    pub time: f64,
+    /// Rods whose centre is inside.
+    pub rods: usize,
+    /// Volume fraction (exact volume inside).
+    pub volume_fraction: f64,
+    /// Rod-rod contacts per rod.
+    pub coordination: f64,
+    /// Rod-wall contacts per rod.
+    pub wall_coordination: f64,
+    /// Nematic S2 (`None`: no rod inside).
+    pub s2: Option<f64>,
+    /// Director.
+    pub director: Option<Vector>,
+    /// Mean angle to the flow direction (degrees).
+    pub mean_angle_deg: Option<f64>,
+    /// Translational kinetic energy (J).
+    pub kinetic_translational: f64,
+    /// Rotational kinetic energy (J).
+    pub kinetic_rotational: f64,
+}
+
+/// The column names of [`Recorder::write_csv`].
+pub const COLUMNS: [&str; 13] = [
+    "time",
+    "rods",
+    "volume_fraction",
+    "coordination",
+    "wall_coordination",
+    "s2",
+    "director_x",
+    "director_y",
+    "director_z",
+    "mean_angle_deg",
+    "kinetic_translational",
+    "kinetic_rotational",
+    "kinetic_total",
+];
+
+/// Samples the measurements at an interval (see [`MeasureSpec`]).
+#[derive(Clone, Debug)]
+pub struct Recorder {
+    region: Region,
+    interval: f64,
+    start: f64,
+    direction: Option<Vector>,
+    min_normal_force: f64,
+    samples_taken: u64,
+    rows: Vec<MeasureRow>,
+    states: Vec<RodState>,
+    flags: Vec<bool>,
+}
+
+impl MeasureSpec {
+    /// The recorder; field names start with `what`.
+    pub fn recorder(&self, what: &str) -> Result<Recorder, DemError> {
+        let region = self.region.checked(&format!("{what}.region"))?;
+        if !(self.interval > 0.0 && self.interval.is_finite()) {
+            return Err(DemError::invalid(
+                format!("{what}.interval"),
+                self.interval,
+                "must be a positive time in seconds",
+            ));
+        }
+        if !self.start.is_finite() {
+            return Err(DemError::invalid(
+                format!("{what}.start"),
+                self.start,
+                "must be a finite time in seconds",
+            ));
+        }
+        let direction = match self.flow_direction {
+            None => None,
+            Some(d) => {
+                let v = Vector::from_array(d);
+                if !(v.length() > 0.0 && v.is_finite()) {
+                    return Err(DemError::invalid(
+                        format!("{what}.flow_direction"),
+                        format!("{d:?}"),
+                        "must be a finite non-zero direction",
+                    ));
+                }
+                Some(v.normalize())
+            }
+        };
+        if !(self.min_normal_force >= 0.0 && self.min_normal_force.is_finite()) {
+            return Err(DemError::invalid(
+                format!("{what}.min_normal_force"),
+                self.min_normal_force,
+                "must be a force >= 0 in newtons",
+            ));
+        }
+        Ok(Recorder {
+            region,
+            interval: self.interval,
+            start: self.start,
+            direction,
+            min_normal_force: self.min_normal_force,
+            samples_taken: 0,
+            rows: Vec::new(),
+            states: Vec::new(),
+            flags: Vec::new(),
+        })
+    }
+}
+
+impl Recorder {
+    /// The time of the next sample (s).
+    pub fn next_time(&self) -> f64 {
+        self.start + self.samples_taken as f64 * self.interval
+    }
+
+    /// Takes a sample if one is due at the world's time; whether it did. Sample k is due at
+    /// `start + k interval` (no drift); a late call takes one sample and skips to the next
+    /// due time after the world's.
+    pub fn sample(&mut self, world: &RodWorld) -> bool {
+        let t = world.time();
+        // A step's end rounds to a hair before the due time: accept 1e-9 of a step early.
+        if t < self.next_time() - 1e-9 * world.time_step().max(0.0) {
+            return false;
+        }
+        let row = self.measure(world);
+        self.rows.push(row);
+        while self.next_time() <= t + 1e-9 * world.time_step().max(0.0) {
+            self.samples_taken += 1;
+        }
+        true
+    }
+
+    /// Measures now, without recording.
+    pub fn measure(&mut self, world: &RodWorld) -> MeasureRow {
+        self.states.clear();
+        self.states.extend(rod_states(world));
+        let rods = &self.states;
+        let (phi, _) = volume_fraction(rods, &self.region);
+        let z = coordination(
+            rods,
+            world.contacts(),
+            &self.region,
+            self.min_normal_force,
+            &mut self.flags,
+        );
+        let order = nematic_order(rods, &self.region);
+        let ke = kinetic_energy(rods, &self.region);
+        MeasureRow {
+            time: world.time(),
+            rods: ke.rods,
+            volume_fraction: phi,
+            coordination: z.rod_contacts,
+            wall_coordination: z.wall_contacts,
+            s2: order.map(|o| o.s2),
+            director: order.map(|o| o.director),
+            mean_angle_deg: self
+                .direction
+                .and_then(|d| mean_angle_deg(rods, &self.region, d)),
+            kinetic_translational: ke.translational,
+            kinetic_rotational: ke.rotational,
+        }
+    }
+
+    /// The samples so far.
+    pub fn rows(&self) -> &[MeasureRow] {
+        &self.rows
+    }
+
+    /// Writes the samples as CSV (columns [`COLUMNS`]; an empty field where a value is
+    /// undefined), whole: a temporary file renamed over `path`.
+    pub fn write_csv(&self, path: &Path) -> Result<(), OutputError> {
+        write_atomic(path, |out| {
+            writeln!(out, "{}", COLUMNS.join(","))?;
+            let opt = |v: Option<f64>| v.map(fmt_num).unwrap_or_default();
+            for r in &self.rows {
+                writeln!(
+                    out,
+                    "{},{},{},{},{},{},{},{},{},{},{},{},{}",
+                    fmt_num(r.time),
+                    r.rods,
+                    fmt_num(r.volume_fraction),
+                    fmt_num(r.coordination),
+                    fmt_num(r.wall_coordination),
+                    opt(r.s2),
+                    opt(r.director.map(|d| d.x)),
+                    opt(r.director.map(|d| d.y)),
+                    opt(r.director.map(|d| d.z)),
+                    opt(r.mean_angle_deg),
+                    fmt_num(r.kinetic_translational),
+                    fmt_num(r.kinetic_rotational),
+                    fmt_num(r.kinetic_translational + r.kinetic_rotational),
+                )?;
+            }
+            Ok(())
+        })
+    }
+}
