@@ -19,6 +19,7 @@ mod flow;
 mod order;
 pub mod quadrature;
 mod recorder;
+mod roots;
 mod volume;
 
 pub use contacts::{coordination, Coordination};

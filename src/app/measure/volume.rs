@@ -17,6 +17,7 @@
 //! closed form `π r² L + 4/3 π r³`; rods whose bounds miss the region's take 0.
 
 use super::quadrature::integrate;
+use super::roots::{roots_in, MAX_DEGREE};
 use super::RodState;
 use crate::app::region::{clip_slab, quadratic_interval, Region};
 use crate::contact::geometry::{any_perpendicular, RodAxis};
@@ -193,7 +194,120 @@ impl<'a> Slicer<'a> {
                 None => 0.0,
             }
         };
-        integrate(chord, a0, a1, tol).0
+        let mut xs = [0.0f64; 24];
+        let n = self.inner_breaks(q, rho, &mut xs);
+        let mut cuts = [0.0f64; 26];
+        cuts[0] = a0;
+        cuts[1] = a1;
+        let mut m = 2;
+        for &x in &xs[..n] {
+            let alpha = (x / rho).clamp(-1.0, 1.0).asin();
+            if alpha > a0 && alpha < a1 {
+                cuts[m] = alpha;
+                m += 1;
+            }
+        }
+        let cuts = &mut cuts[..m];
+        cuts.sort_by(f64::total_cmp);
+        let piece_tol = tol / m as f64;
+        cuts.windows(2)
+            .map(|w| integrate(chord, w[0], w[1], piece_tol).0)
+            .sum()
+    }
+
+    /// The x (across the lines, in the slice at `q` with disk radius `rho`) where the
+    /// chord may kink or jump: where a region boundary meets the disk's rim, where two box
+    /// faces' traces cross, where a cylinder's trace (an ellipse) starts and ends. Without
+    /// them a boundary that clips a thin sliver off the disk could slip between the
+    /// quadrature's nodes. Returns how many were written.
+    fn inner_breaks(&self, q: Vector, rho: f64, out: &mut [f64; 24]) -> usize {
+        let mut n = 0;
+        let mut roots = [0.0f64; MAX_DEGREE];
+        let (e1, e2) = (self.e1, self.e2);
+        match *self.region {
+            Region::Box { min, max } => {
+                // each face trace: e1_j x + e2_j y = c
+                let mut lines = [(0.0f64, 0.0f64, 0.0f64); 4];
+                let mut nl = 0;
+                for j in (0..3).filter(|&j| j != self.face) {
+                    for bound in [min[j], max[j]] {
+                        let (a, b, c) = (e1[j], e2[j], bound - q[j]);
+                        lines[nl] = (a, b, c);
+                        nl += 1;
+                        if b == 0.0 {
+                            if a != 0.0 {
+                                out[n] = c / a;
+                                n += 1;
+                            }
+                            continue;
+                        }
+                        // y = (c - a x)/b on x² + y² = ρ²
+                        let k = roots_in(
+                            &[
+                                c * c / (b * b) - rho * rho,
+                                -2.0 * a * c / (b * b),
+                                1.0 + a * a / (b * b),
+                            ],
+                            -rho,
+                            rho,
+                            &mut roots,
+                        );
+                        for &x in &roots[..k] {
+                            out[n] = x;
+                            n += 1;
+                        }
+                    }
+                }
+                for i in 0..nl {
+                    for j in i + 1..nl {
+                        let ((a1, b1, c1), (a2, b2, c2)) = (lines[i], lines[j]);
+                        let det = a1 * b2 - a2 * b1;
+                        if det != 0.0 {
+                            let x = (c1 * b2 - c2 * b1) / det;
+                            if x.abs() < rho {
+                                out[n] = x;
+                                n += 1;
+                            }
+                        }
+                    }
+                }
+            }
+            Region::Cylinder {
+                base, axis, radius, ..
+            } => {
+                // Across the axis the point q + x e1 + y e2 is at P + x E + y e2 (e2 ⊥ a, E ⊥
+                // e2), so the trace is |P|² + 2x P·E + x²|E|² + 2y P·e2 + y² = R².
+                let a = Vector::from_array(axis);
+                let d0 = q - Vector::from_array(base);
+                let p = d0 - a * d0.dot(a);
+                let e = e1 - a * e1.dot(a);
+                let (ee, pe, pf) = (e.length_squared(), p.dot(e), p.dot(e2));
+                let c0 = p.length_squared() - radius * radius;
+                // where the trace's y-interval closes: pf² = x² ee + 2 x pe + c0
+                let k = roots_in(&[c0 - pf * pf, 2.0 * pe, ee], -rho, rho, &mut roots);
+                for &x in &roots[..k] {
+                    out[n] = x;
+                    n += 1;
+                }
+                // where the trace meets the rim y² = ρ² - x²: subtracting, 2 y pf = -g(x) with
+                // g = x² (ee - 1) + 2 x pe + c0 + ρ², hence g² = 4 pf² (ρ² - x²)
+                let (g2, g1, g0) = (ee - 1.0, 2.0 * pe, c0 + rho * rho);
+                let b2 = 4.0 * pf * pf;
+                let quartic = [
+                    g0 * g0 - b2 * rho * rho,
+                    2.0 * g1 * g0,
+                    g1 * g1 + 2.0 * g2 * g0 + b2,
+                    2.0 * g2 * g1,
+                    g2 * g2,
+                ];
+                let k = roots_in(&quartic, -rho, rho, &mut roots);
+                for &x in &roots[..k] {
+                    out[n] = x;
+                    n += 1;
+                }
+            }
+        }
+        n
     }
 
     /// The y-interval of the line `origin + y e2` inside the region, the x-bounding
@@ -268,11 +382,33 @@ mod tests {
         let cyl = Region::Cylinder {
             base: [0.0, 0.0, -1.0],
             axis: [0.0, 0.6, 0.8],
-            radius: 0.9,
+            radius: 2.0,
             height: 2.5,
         };
         let v = integrated_volume(&a, &cyl);
         assert!((v / full(0.8, 0.1) - 1.0).abs() < 1e-10, "{v}");
+    }
+
+    /// A sphere on a cylinder's axis, wider than the cylinder: the sphere less the napkin
+    /// ring, 4π/3 (r³ - (r² - R²)^(3/2)); the rod's axis is oblique so that the slices
+    /// meet the curved surface in ellipses.
+    #[test]
+    fn sphere_in_a_narrower_cylinder() {
+        let (r, big) = (0.3, 0.2);
+        let cyl = Region::Cylinder {
+            base: [0.0, 0.0, -1.0],
+            axis: [0.0, 0.0, 1.0],
+            radius: big,
+            height: 2.0,
+        };
+        let expected = 4.0 * PI / 3.0 * (r * r * r - (r * r - big * big).powf(1.5));
+        for axis in [Vector::new(0.3, 0.4, 0.5), Vector::Z, Vector::X] {
+            let v = volume_inside(&rod(Vector::ZERO, axis, 0.0, r), &cyl);
+            assert!(
+                (v / expected - 1.0).abs() < 1e-9,
+                "{axis:?}: {v} vs {expected}"
+            );
+        }
     }
 
     #[test]
