@@ -14,7 +14,9 @@ fn spec(json: &str) -> InsertSpec {
 }
 
 fn resolve(json: &str) -> Insertion {
-    spec(json).resolve(&MaterialSet::paper(), "insert").expect("valid spec")
+    spec(json)
+        .resolve(&MaterialSet::paper(), "insert")
+        .expect("valid spec")
 }
 
 fn temp(name: &str) -> PathBuf {
@@ -62,7 +64,12 @@ fn no_overlap_inside_the_region_clear_of_obstacles_and_existing_rods() {
             radius: 3e-4,
         })
         .collect();
-    let rods: Vec<RodAxis> = ins.generate(&existing, &[]).unwrap().into_iter().map(|r| r.1).collect();
+    let rods: Vec<RodAxis> = ins
+        .generate(&existing, &[])
+        .unwrap()
+        .into_iter()
+        .map(|r| r.1)
+        .collect();
     assert_eq!(rods.len(), 3000);
     for r in &rods {
         assert!(ins.region.contains_rod(r, 1e-5 - 1e-15), "{r:?}");
@@ -85,7 +92,12 @@ fn cylinder_region_no_overlap_and_containment() {
                        "orientation": { "von_mises_fisher": { "axis": [1, 1, 0], "kappa": 4 } } },
              "seed": 5 }"#,
     );
-    let rods: Vec<RodAxis> = ins.generate(&[], &[]).unwrap().into_iter().map(|r| r.1).collect();
+    let rods: Vec<RodAxis> = ins
+        .generate(&[], &[])
+        .unwrap()
+        .into_iter()
+        .map(|r| r.1)
+        .collect();
     assert!(rods.len() > 1000, "{}", rods.len());
     for r in &rods {
         assert!(ins.region.contains_rod(r, 0.0), "{r:?}");
@@ -94,10 +106,17 @@ fn cylinder_region_no_overlap_and_containment() {
     // the volume fraction reached, within the stated tolerance
     let v: f64 = rods
         .iter()
-        .map(|r| RodShape::new(r.radius, 2.0 * r.half_length).unwrap().volume())
+        .map(|r| {
+            RodShape::new(r.radius, 2.0 * r.half_length)
+                .unwrap()
+                .volume()
+        })
         .sum();
     let phi = v / ins.region.volume();
-    assert!((phi - 0.2).abs() <= ins.volume_fraction_tolerance(), "{phi}");
+    assert!(
+        (phi - 0.2).abs() <= ins.volume_fraction_tolerance(),
+        "{phi}"
+    );
     assert!(ins.volume_fraction_tolerance() < 1e-4);
 }
 
@@ -146,10 +165,17 @@ fn rsa_at_low_fraction_matches_the_requested_count_and_measured_fraction() {
     // independent count: the target volume over one rod's volume, rounded to nearest
     let one = RodShape::new(5e-4, 2e-3).unwrap().volume();
     let expected = (0.1 * 0.03f64.powi(3) / one).round() as usize;
-    assert!(handles.len().abs_diff(expected) <= 1, "{} vs {expected}", handles.len());
+    assert!(
+        handles.len().abs_diff(expected) <= 1,
+        "{} vs {expected}",
+        handles.len()
+    );
     // the measured fraction (exact volume inside) agrees: every rod is wholly inside
     let (phi, _) = volume_fraction(&rod_states(&world), &ins.region);
-    assert!((phi - 0.1).abs() <= ins.volume_fraction_tolerance() + 1e-12, "{phi}");
+    assert!(
+        (phi - 0.1).abs() <= ins.volume_fraction_tolerance() + 1e-12,
+        "{phi}"
+    );
 }
 
 #[test]
@@ -159,12 +185,25 @@ fn jammed_and_misfit_insertions_say_how_far_they_got() {
              "rods": { "radius": 1e-3, "length": 0, "material": "brass" }, "max_attempts": 300 }"#,
     );
     match ins.generate(&[], &[]) {
-        Err(e @ InsertError::Jammed { placed, volume_fraction, attempts, .. }) => {
+        Err(
+            e @ InsertError::Jammed {
+                placed,
+                volume_fraction,
+                attempts,
+                ..
+            },
+        ) => {
             assert!(placed > 50 && placed < 200, "{placed}");
-            assert!(volume_fraction > 0.2 && volume_fraction < 0.5, "{volume_fraction}");
+            assert!(
+                volume_fraction > 0.2 && volume_fraction < 0.5,
+                "{volume_fraction}"
+            );
             assert_eq!(attempts, 300);
             let msg = e.to_string();
-            assert!(msg.contains(&format!("placed {placed} of 100000 rods")), "{msg}");
+            assert!(
+                msg.contains(&format!("placed {placed} of 100000 rods")),
+                "{msg}"
+            );
         }
         other => panic!("{other:?}"),
     }
@@ -185,12 +224,22 @@ fn bad_specs_are_named() {
     let e = err(&base.replace('R', "-1").replace('M', "brass"));
     assert!(e.starts_with("insert[0].rods.radius = -1"), "{e}");
     let e = err(&base.replace('R', "1e-3").replace('M', "steel"));
-    assert!(e.contains("insert[0].rods.material = \"steel\"") && e.contains("brass"), "{e}");
-    let e = err(&base.replace('R', r#"{ "uniform": { "min": 2e-3, "max": 1e-3 } }"#).replace('M', "brass"));
+    assert!(
+        e.contains("insert[0].rods.material = \"steel\"") && e.contains("brass"),
+        "{e}"
+    );
+    let e = err(&base
+        .replace('R', r#"{ "uniform": { "min": 2e-3, "max": 1e-3 } }"#)
+        .replace('M', "brass"));
     assert!(e.starts_with("insert[0].rods.radius.uniform.max"), "{e}");
-    let e = err(r#"{ "region": { "box": { "min": [0, 0, 0], "max": [1, 1, 1] } }, "count": 1, "volume_fraction": 0.1,
-                     "rods": { "radius": 1e-3, "length": 0, "material": "brass" } }"#);
-    assert!(e.contains("exactly one of count and volume_fraction"), "{e}");
+    let e = err(
+        r#"{ "region": { "box": { "min": [0, 0, 0], "max": [1, 1, 1] } }, "count": 1, "volume_fraction": 0.1,
+                     "rods": { "radius": 1e-3, "length": 0, "material": "brass" } }"#,
+    );
+    assert!(
+        e.contains("exactly one of count and volume_fraction"),
+        "{e}"
+    );
     let bad: Result<InsertSpec, _> = serde_json::from_str(
         r#"{ "region": { "box": { "min": [0, 0, 0], "max": [1, 1, 1] } }, "count": 1, "colour": 2,
              "rods": { "radius": 1e-3, "length": 0, "material": "brass" } }"#,
@@ -218,13 +267,26 @@ fn orientation_distributions_match_their_order_parameters() {
     // uniform cone of half angle a: <P2> = (c + c²)/2 with c = cos a
     let c = 40f64.to_radians().cos();
     let cone = s2_of(r#"{ "cone": { "axis": [0, 1, 1], "max_angle_deg": 40 } }"#);
-    assert!((cone.s2 - 0.5 * (c + c * c)).abs() < 4.0 / n.sqrt(), "{}", cone.s2);
-    assert!(cone.director.dot(Vector::new(0.0, 1.0, 1.0).normalize()).abs() > 0.99);
+    assert!(
+        (cone.s2 - 0.5 * (c + c * c)).abs() < 4.0 / n.sqrt(),
+        "{}",
+        cone.s2
+    );
+    assert!(
+        cone.director
+            .dot(Vector::new(0.0, 1.0, 1.0).normalize())
+            .abs()
+            > 0.99
+    );
     // von Mises-Fisher: <P2> = 1 - 3 coth(k)/k + 3/k²
     let k = 5.0f64;
     let vmf = s2_of(r#"{ "von_mises_fisher": { "axis": [1, 0, 0], "kappa": 5 } }"#);
     let expected = 1.0 - 3.0 / (k.tanh() * k) + 3.0 / (k * k);
-    assert!((vmf.s2 - expected).abs() < 4.0 / n.sqrt(), "{} vs {expected}", vmf.s2);
+    assert!(
+        (vmf.s2 - expected).abs() < 4.0 / n.sqrt(),
+        "{} vs {expected}",
+        vmf.s2
+    );
 }
 
 fn pour_world() -> RodWorld {
