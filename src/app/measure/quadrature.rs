@@ -1,5 +1,5 @@
 //! Globally adaptive Gauss–Kronrod (7-15) quadrature, as QUADPACK's QAG: the interval with the
-//! largest error estimate `|K15 - G7|` is bisected until the sum of the estimates is within
+//! largest error estimate (QUADPACK's, from `|K15 - G7|`) is bisected until the sum of the estimates is within
 //! the tolerance. The intervals live in a fixed array on the stack (no allocation; this runs
 //! inside nested integrals), so a budget of [`MAX_SEGMENTS`] caps the work: a jump the
 //! caller did not split at converges only linearly, and stops there.
@@ -35,21 +35,35 @@ const WG: [f64; 4] = [
     0.417_959_183_673_469_4,
 ];
 
-/// `(K15, |K15 - G7|)` on `[a, b]`.
+/// `(K15, error estimate)` on `[a, b]`: QUADPACK's estimate, `|K15 - G7|` scaled by
+/// `(200 |K15 - G7| / I_asc)^1.5` (`I_asc` the integral of `|f - mean|`), which is close to the
+/// true error for smooth integrands and never above the plain difference's scale.
 fn kronrod(f: &mut impl FnMut(f64) -> f64, a: f64, b: f64) -> (f64, f64) {
     let (c, h) = (0.5 * (a + b), 0.5 * (b - a));
     let fc = f(c);
+    let mut values = [(0.0f64, 0.0f64); 7];
     let mut k = WGK[7] * fc;
     let mut g = WG[3] * fc;
     for i in 0..7 {
         let x = h * XGK[i];
-        let s = f(c - x) + f(c + x);
-        k += WGK[i] * s;
+        let (f1, f2) = (f(c - x), f(c + x));
+        values[i] = (f1, f2);
+        k += WGK[i] * (f1 + f2);
         if i % 2 == 1 {
-            g += WG[i / 2] * s;
+            g += WG[i / 2] * (f1 + f2);
         }
     }
-    (k * h, ((k - g) * h).abs())
+    let mean = 0.5 * k;
+    let mut asc = WGK[7] * (fc - mean).abs();
+    for i in 0..7 {
+        asc += WGK[i] * ((values[i].0 - mean).abs() + (values[i].1 - mean).abs());
+    }
+    let asc = asc * h.abs();
+    let mut err = ((k - g) * h).abs();
+    if asc != 0.0 && err != 0.0 {
+        err = asc * (200.0 * err / asc).powf(1.5).min(1.0);
+    }
+    (k * h, err)
 }
 
 /// `∫ f` over `[a, b]` to the absolute tolerance `tol`; returns the integral and the error
@@ -85,6 +99,31 @@ pub fn integrate(mut f: impl FnMut(f64) -> f64, a: f64, b: f64, tol: f64) -> (f6
     (total, error)
 }
 
+/// `∫ f` over `[a, b]` after the change of variable `x = a + (b - a)(3t² - 2t³)`, whose
+/// Jacobian `6t(1 - t)` vanishes at both ends: an end-point singularity `(x - a)^p`
+/// becomes `t^(2p+1)`, so the square-root and power-3/2 ends that a slice or chord has where
+/// a boundary starts to cut it no longer need dozens of bisections.
+pub fn integrate_ends_smoothed(
+    mut f: impl FnMut(f64) -> f64,
+    a: f64,
+    b: f64,
+    tol: f64,
+) -> (f64, f64) {
+    if !(b > a) {
+        return (0.0, 0.0);
+    }
+    let w = b - a;
+    integrate(
+        |t: f64| {
+            let x = a + w * t * t * (3.0 - 2.0 * t);
+            f(x) * 6.0 * w * t * (1.0 - t)
+        },
+        0.0,
+        1.0,
+        tol,
+    )
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -99,5 +138,7 @@ mod tests {
         // a kink
         let (v, _) = integrate(|x: f64| (x - 0.3).abs(), 0.0, 1.0, 1e-13);
         assert!((v - (0.09 + 0.49) / 2.0).abs() < 1e-12, "{v}");
+        let (v, _) = integrate_ends_smoothed(|x: f64| (1.0 - x * x).powf(1.5), 0.0, 1.0, 1e-14);
+        assert!((v - 3.0 * std::f64::consts::PI / 16.0).abs() < 1e-13, "{v}");
     }
 }

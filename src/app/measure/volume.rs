@@ -6,17 +6,21 @@
 //! The area is itself `∫ chord dx` over lines across the disk, and a line meets the disk and
 //! the (convex) region each in one interval known in closed form (slabs for a box, a
 //! quadratic and a slab for a cylinder), so the chord is exact. Both integrals are adaptive
-//! Gauss–Kronrod ([`super::quadrature`]) to tolerances of 1e-12 of the rod's volume
-//! (outer) and of its cross-section (inner), with the substitution x = ρ sin α that takes
-//! the disk's square-root edge out of the inner integrand. Where the integrands jump or
-//! kink by geometry alone, the integrals are split: in s at the cap junctions ±h and at every
-//! s where the slice plane passes a box vertex or the rim of a cylinder's end disk; in x the
+//! Gauss–Kronrod ([`super::quadrature`]) to tolerances of 1e-10 of the rod's volume
+//! (outer) and 1e-11 of its cross-section (inner), with the substitution x = ρ sin α that
+//! takes the disk's square-root edge out of the inner integrand, and on every piece a
+//! change of variable whose Jacobian vanishes at the ends, for the power-law ends left where
+//! a boundary starts to cut a slice or a chord. Where the integrands jump or
+//! kink by geometry alone, the integrals are split: in s at the cap junctions ±h, at every
+//! s where the slice plane passes a box vertex or the rim of a cylinder's end disk, and
+//! where the disk becomes tangent to a flat face; in x at the face traces' meetings with the
+//! disk's rim and with each other, and at the ends of a cylinder's elliptic trace; and the
 //! lines are laid parallel to one box face (or across the cylinder's axis), whose constraint
 //! then bounds x instead of cutting lines. What is left are tangencies of the disk with the
 //! region's boundary, where the integrands are continuous. Rods wholly inside take the
 //! closed form `π r² L + 4/3 π r³`; rods whose bounds miss the region's take 0.
 
-use super::quadrature::integrate;
+use super::quadrature::integrate_ends_smoothed;
 use super::roots::{roots_in, MAX_DEGREE};
 use super::RodState;
 use crate::app::region::{clip_slab, quadratic_interval, Region};
@@ -25,9 +29,11 @@ use rapier3d_f64::math::Vector;
 use std::f64::consts::PI;
 
 /// Relative tolerance of the outer integral (of the rod's volume).
-const OUTER_TOLERANCE: f64 = 1e-12;
+const OUTER_TOLERANCE: f64 = 1e-10;
 /// Relative tolerance of the inner integral (of the rod's cross-section).
-const INNER_TOLERANCE: f64 = 1e-12;
+const INNER_TOLERANCE: f64 = 1e-11;
+/// Room for the outer breakpoints: 8 box vertices and 36 face tangencies.
+const BREAKS: usize = 48;
 
 /// Volume (m³) of the part of the rod inside the region.
 pub fn volume_inside(rod: &RodAxis, region: &Region) -> f64 {
@@ -51,11 +57,11 @@ pub(crate) fn integrated_volume(rod: &RodAxis, region: &Region) -> f64 {
     let slicer = Slicer::new(rod, region);
     let (h, r) = (rod.half_length, rod.radius);
     let full = PI * r * r * (2.0 * h) + 4.0 / 3.0 * PI * r * r * r;
-    let mut cuts = [0.0f64; 12];
+    let mut cuts = [0.0f64; 4 + BREAKS];
     cuts[0] = -h - r;
     cuts[1] = h + r;
     let mut n = 2;
-    let mut extra = [0.0f64; 8];
+    let mut extra = [0.0f64; BREAKS];
     let m = slicer.plane_breaks(rod, region, &mut extra);
     for s in [-h, h].into_iter().chain(extra[..m].iter().copied()) {
         if s > -h - r && s < h + r {
@@ -69,7 +75,7 @@ pub(crate) fn integrated_volume(rod: &RodAxis, region: &Region) -> f64 {
     let inner_tol = INNER_TOLERANCE * PI * r * r;
     let mut total = 0.0;
     for w in cuts.windows(2) {
-        total += integrate(|s| slicer.area(s, inner_tol), w[0], w[1], tol).0;
+        total += integrate_ends_smoothed(|s| slicer.area(s, inner_tol), w[0], w[1], tol).0;
     }
     total.clamp(0.0, full)
 }
@@ -112,21 +118,29 @@ impl<'a> Slicer<'a> {
         }
     }
 
-    /// The s where the slice plane passes a box vertex or a cylinder's end rim: where A(s)
-    /// may jump or kink. Writes them into `out`; returns how many.
-    fn plane_breaks(&self, rod: &RodAxis, region: &Region, out: &mut [f64; 8]) -> usize {
+    /// The s where A(s) may jump or kink: where the slice plane passes a box vertex or a
+    /// cylinder's end rim, and where the rod's disk becomes tangent to a flat face (there A
+    /// goes as a power 3/2, which the quadrature would otherwise chase by bisection). Writes
+    /// them into `out`; returns how many.
+    fn plane_breaks(&self, rod: &RodAxis, region: &Region, out: &mut [f64; BREAKS]) -> usize {
         let u = rod.axis;
+        let mut n = 0;
         match *region {
             Region::Box { min, max } => {
-                for (i, o) in out.iter_mut().enumerate() {
+                for i in 0..8 {
                     let v = Vector::new(
                         if i & 1 == 0 { min[0] } else { max[0] },
                         if i & 2 == 0 { min[1] } else { max[1] },
                         if i & 4 == 0 { min[2] } else { max[2] },
                     );
-                    *o = (v - rod.center).dot(u);
+                    out[n] = (v - rod.center).dot(u);
+                    n += 1;
                 }
-                8
+                for k in 0..3 {
+                    for c in [min[k], max[k]] {
+                        n += tangencies(rod, Vector::AXES[k], c, &mut out[n..]);
+                    }
+                }
             }
             Region::Cylinder {
                 base,
@@ -138,19 +152,16 @@ impl<'a> Slicer<'a> {
                 let spread = radius * a.cross(u).length();
                 let s0 = (b - rod.center).dot(u);
                 let s1 = s0 + height * a.dot(u);
-                *out = [
-                    s0 - spread,
-                    s0 + spread,
-                    s1 - spread,
-                    s1 + spread,
-                    0.0,
-                    0.0,
-                    0.0,
-                    0.0,
-                ];
-                4
+                for s in [s0 - spread, s0 + spread, s1 - spread, s1 + spread] {
+                    out[n] = s;
+                    n += 1;
+                }
+                for c in [a.dot(b), a.dot(b) + height] {
+                    n += tangencies(rod, a, c, &mut out[n..]);
+                }
             }
         }
+        n
     }
 
     /// Area of the rod's disk at `s` inside the region (m²).
@@ -211,7 +222,7 @@ impl<'a> Slicer<'a> {
         cuts.sort_by(f64::total_cmp);
         let piece_tol = tol / m as f64;
         cuts.windows(2)
-            .map(|w| integrate(chord, w[0], w[1], piece_tol).0)
+            .map(|w| integrate_ends_smoothed(chord, w[0], w[1], piece_tol).0)
             .sum()
     }
 
@@ -339,6 +350,46 @@ impl<'a> Slicer<'a> {
             }
         }
     }
+}
+
+/// The s where the rod's disk touches the plane `normal · p = c` (unit normal): on the
+/// cylinder part `|d0 + s ν| = r sqrt(1 - ν²)`, on a cap (σ = s ∓ h) the roots of
+/// `σ² + 2 ν D σ + D² - r² (1 - ν²) = 0` with `D = d0 ± h ν`; `d0` is the centre's offset and
+/// ν = normal · u. Writes up to six into `out`; returns how many.
+fn tangencies(rod: &RodAxis, normal: Vector, c: f64, out: &mut [f64]) -> usize {
+    let (h, r) = (rod.half_length, rod.radius);
+    let d0 = normal.dot(rod.center) - c;
+    let nu = normal.dot(rod.axis);
+    let np = (1.0 - nu * nu).max(0.0).sqrt();
+    let mut n = 0;
+    let mut push = |s: f64, n: &mut usize| {
+        if *n < out.len() {
+            out[*n] = s;
+            *n += 1;
+        }
+    };
+    if nu != 0.0 {
+        for sign in [-1.0, 1.0] {
+            let s = (sign * r * np - d0) / nu;
+            if s.abs() <= h {
+                push(s, &mut n);
+            }
+        }
+    }
+    for end in [-1.0, 1.0] {
+        let d = d0 + end * h * nu;
+        let disc = r * r - d * d;
+        if disc < 0.0 {
+            continue;
+        }
+        for sign in [-1.0, 1.0] {
+            let sigma = -nu * d + sign * np * disc.sqrt();
+            if sigma * end >= 0.0 && sigma.abs() <= r {
+                push(end * h + sigma, &mut n);
+            }
+        }
+    }
+    n
 }
 
 /// Volume fraction of the region filled by the rods (each rod's exact part inside), and the
