@@ -254,7 +254,7 @@ fn kinetic_energy_matches_rapier() {
                     .translation(Vector::new(0.05 * t, 0.0, 0.0))
                     .axis(Vector::new(t.cos(), t.sin(), 0.3 * t))
                     .linvel(Vector::new(0.1 * t, -0.2, 0.3))
-                    .angvel(Vector::new(3.0, -1.0 * t, 2.0)),
+                    .angvel(Vector::new(3.0, -t, 2.0)),
             )
             .unwrap();
     }

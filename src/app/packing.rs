@@ -157,11 +157,11 @@ pub fn parse_packing(text: &str) -> Result<Vec<PackedRod>, PackingError> {
         let position = vector([required[0], required[1], required[2]])?;
         let raw = vector([required[3], required[4], required[5]])?;
         let n2 = raw.length_squared();
-        if !(n2 > 0.0) {
+        if n2 == 0.0 || !n2.is_finite() {
             return Err(err(
                 line,
                 Some("ax"),
-                format!("axis {:?} is zero", raw.to_array()),
+                format!("axis {:?} is zero or too long", raw.to_array()),
             ));
         }
         let axis = if (n2 - 1.0).abs() <= 1e-12 {

@@ -92,7 +92,7 @@ impl Region {
                 finite("box.min", min)?;
                 finite("box.max", max)?;
                 for (k, name) in ["x", "y", "z"].iter().enumerate() {
-                    if !(max[k] > min[k]) {
+                    if max[k] <= min[k] {
                         return Err(DemError::invalid(
                             format!("{what}.box.max"),
                             format!("{max:?}"),

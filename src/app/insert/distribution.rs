@@ -234,7 +234,7 @@ impl Weights {
             total += x;
             cum.push(total);
         }
-        if !(total > 0.0) {
+        if total.is_nan() || total <= 0.0 {
             return Err(DemError::invalid(
                 format!("{what}.weights"),
                 "all zero",

@@ -313,6 +313,7 @@ impl Placer {
     }
 
     /// Places one drawn rod, drawing its centres from `rng`.
+    #[allow(clippy::too_many_arguments)] // the insertion's rules, passed apart so Pourer can lend its buffers
     pub fn place(
         &mut self,
         rod: &DrawnRod,

@@ -75,7 +75,7 @@ impl ObstacleSpec {
         match *self {
             ObstacleSpec::Plane { point, normal } => {
                 let n = finite("plane.normal", normal)?;
-                if !(n.length() > 0.0) {
+                if n.length() == 0.0 {
                     return Err(DemError::invalid(
                         format!("{what}.plane.normal"),
                         format!("{normal:?}"),

@@ -39,7 +39,7 @@ pub fn flow_rate(samples: &[FlowSample], from: f64, to: f64) -> Option<FlowRate>
     let first = samples.iter().find(|s| s.time >= from)?;
     let last = samples.iter().rev().find(|s| s.time <= to)?;
     let dt = last.time - first.time;
-    if !(dt > 0.0) {
+    if dt.is_nan() || dt <= 0.0 {
         return None;
     }
     let (dn, dm) = (last.count - first.count, last.mass - first.mass);

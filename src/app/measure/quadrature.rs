@@ -69,7 +69,7 @@ fn kronrod(f: &mut impl FnMut(f64) -> f64, a: f64, b: f64) -> (f64, f64) {
 /// `∫ f` over `[a, b]` to the absolute tolerance `tol`; returns the integral and the error
 /// estimate left.
 pub fn integrate(mut f: impl FnMut(f64) -> f64, a: f64, b: f64, tol: f64) -> (f64, f64) {
-    if !(b > a) {
+    if a.is_nan() || b.is_nan() || b <= a {
         return (0.0, 0.0);
     }
     let mut seg = [(0.0f64, 0.0f64, 0.0f64, 0.0f64); MAX_SEGMENTS];
@@ -109,7 +109,7 @@ pub fn integrate_ends_smoothed(
     b: f64,
     tol: f64,
 ) -> (f64, f64) {
-    if !(b > a) {
+    if a.is_nan() || b.is_nan() || b <= a {
         return (0.0, 0.0);
     }
     let w = b - a;

@@ -16,7 +16,7 @@ fn eval(c: &[f64], x: f64) -> f64 {
 /// dropped, so a degenerate quartic is solved as the cubic or quadratic it is.
 pub fn roots_in(c: &[f64], a: f64, b: f64, out: &mut [f64; MAX_DEGREE]) -> usize {
     let scale = c.iter().fold(0.0f64, |m, k| m.max(k.abs()));
-    if scale == 0.0 || !(b > a) {
+    if scale == 0.0 || a.is_nan() || b.is_nan() || b <= a {
         return 0;
     }
     let mut n = c.len().min(MAX_DEGREE + 1);
