@@ -32,7 +32,7 @@ pub use distribution::{
     RodsSpec,
 };
 pub use obstacle::{world_obstacles, Obstacle, ObstacleSpec};
-pub use pour::{PourReport, PourSpec, Pourer};
+pub use pour::{PourReport, PourSpec, Pourer, DEFAULT_POUR_ATTEMPTS};
 
 use crate::app::region::Region;
 use crate::contact::geometry::RodAxis;
