@@ -592,3 +592,40 @@ fn the_recorder_samples_at_its_interval_and_writes_whole() {
     let e = bad.unwrap().recorder("measure[0]").unwrap_err().to_string();
     assert!(e.starts_with("measure[0].interval = -1"), "{e}");
 }
+
+#[test]
+fn a_plane_counter_counts_net_crossings_with_their_mass() {
+    use rapier_rods::app::measure::PlaneCounter;
+    let mut world = RodWorld::new(MaterialSet::paper());
+    world.set_gravity(Vector::ZERO);
+    let brass = world.dem.materials().id("brass").unwrap();
+    // two rods cross z = 0 upwards, one downwards, one moves along the plane's side
+    for (x, z, vz) in [
+        (0.0, -0.001, 1.0),
+        (0.1, -0.002, 1.0),
+        (0.2, 0.001, -1.0),
+        (0.3, 0.001, 0.0),
+    ] {
+        world
+            .insert_rod(
+                RodBuilder::new(1e-3, 0.0, brass)
+                    .translation(Vector::new(x, 0.0, z))
+                    .linvel(Vector::new(0.5, 0.0, vz)),
+            )
+            .unwrap();
+    }
+    let dt = world.use_auto_time_step().unwrap();
+    let mut counter = PlaneCounter::new(Vector::ZERO, Vector::new(0.0, 0.0, 2.0));
+    counter.update(&world);
+    while world.time() < 0.003 {
+        world.step();
+        counter.update(&world);
+    }
+    assert!(dt < 1e-4);
+    let m = RodShape::new(1e-3, 0.0)
+        .unwrap()
+        .mass(world.dem.materials().get(brass).density);
+    assert_eq!(counter.count, 1);
+    assert!((counter.mass - m).abs() < 1e-15);
+    assert_eq!(counter.sample(0.003).count, 1.0);
+}
