@@ -4,7 +4,8 @@
 //! **Order of the draws** (part of the seed's contract: changing it changes every packing):
 //! radius, length, material, axis, then three Gaussian velocity deviations (only when
 //! `velocity_spread > 0`). Fixed quantities (and a material choice of one name) draw
-//! nothing. Uniform numbers in `[0, 1)` are rand's `f64` standard (53 random bits); Gaussians are rand_distr's `StandardNormal`.
+//! nothing. Uniform numbers in `[0, 1)` are rand's `f64` standard (53 random bits);
+//! Gaussians are rand_distr's `StandardNormal`.
 
 use crate::contact::geometry::any_perpendicular;
 use crate::error::DemError;
