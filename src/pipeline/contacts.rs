@@ -66,6 +66,16 @@ impl ContactStage {
             .add_rod([axis.point(-axis.half_length), axis.point(axis.half_length)]);
     }
 
+    /// Takes rod `index` out: it is absent from the next list build (forced now) and from the
+    /// last step's records.
+    pub fn remove_rod(&mut self, index: usize) {
+        self.present[index] = false;
+        let i = index as u32;
+        self.records
+            .retain(|r| r.rod1 != i && r.other != ContactOther::Rod(i));
+        self.list.invalidate();
+    }
+
     /// One step's contacts and forces; with `use_proxies`, the rod colliders' proxies are
     /// kept up to date (see [`super::proxies`]).
     #[allow(clippy::too_many_arguments)]
