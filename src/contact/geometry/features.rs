@@ -24,6 +24,11 @@ pub struct FaceEdge {
     /// Whether points on the side belong to this face (one of two coplanar neighbours owns
     /// their shared side, so a rod end on it is counted once).
     pub closed: bool,
+    /// Whether the wall's surface goes on past this side in the same plane (the side a mesh
+    /// triangle shares with a coplanar neighbour). No edge takes over a cap that crosses such a
+    /// side, the neighbour does, so the cap does not fade out there
+    /// ([`Face::fade_distance`]).
+    pub continued: bool,
 }
 
 /// Largest number of sides of a face polygon (triangles and rectangles).
@@ -53,6 +58,7 @@ impl Face {
             point,
             inward: normal,
             closed: true,
+            continued: false,
         };
         Face {
             point,
@@ -77,6 +83,7 @@ impl Face {
                 point: p,
                 inward: normal.cross(q - p).normalize(),
                 closed: true,
+                continued: false,
             };
         }
         face.sides = corners.len();
@@ -101,6 +108,17 @@ impl Face {
     pub fn inside_distance(&self, p: Vector) -> f64 {
         self.sides()
             .iter()
+            .map(|e| (p - e.point).dot(e.inward))
+            .fold(f64::INFINITY, f64::min)
+    }
+
+    /// How far (m) `p` projects inside the polygon from the sides where the surface ends (all
+    /// but the [`FaceEdge::continued`] ones): where a cap on the face hands over to an edge
+    /// (infinite if no side ends the surface).
+    pub fn fade_distance(&self, p: Vector) -> f64 {
+        self.sides()
+            .iter()
+            .filter(|e| !e.continued)
             .map(|e| (p - e.point).dot(e.inward))
             .fold(f64::INFINITY, f64::min)
     }

@@ -102,8 +102,10 @@ pub fn rod_face_contact(rod: &RodAxis, face: &Face) -> Option<Contact> {
         // Near the polygon's side the cap's patch runs over the side, where the edge beyond
         // carries the same spot (its deepest point is at the side, as deep): the cap fades out
         // over its patch radius, sized at the reference overlap, so the two are never counted
-        // twice and the force is continuous as the end crosses the side.
-        let weight = smoothstep(face.inside_distance(end) / cap_patch(r));
+        // twice and the force is continuous as the end crosses the side. A side shared with a
+        // coplanar neighbour has no edge beyond: the neighbour takes the whole cap as the end
+        // crosses, so there is no fade.
+        let weight = smoothstep(face.fade_distance(end) / cap_patch(r));
         if depth > 0.0 && weight > 0.0 {
             *part = Some(PointPart {
                 point: deepest + normal * (0.5 * depth),
@@ -286,6 +288,40 @@ mod tests {
         assert!((cap.overlap - 1e-6).abs() < 1e-15);
         assert!((cap.point.z + 0.5e-6).abs() < 1e-12);
         assert_eq!(c.pattern, ContactPattern::CapWall);
+    }
+
+    /// A square cut along its diagonal into two triangles that share that side (closed on
+    /// one, continued on both): a flat rod whose end lies on or beside the diagonal has that
+    /// cap carried once, with full weight, by exactly one of the two, as on the whole square.
+    #[test]
+    fn a_cap_on_the_side_shared_by_coplanar_triangles_is_carried_once_in_full() {
+        let [a, b, c, d] = [
+            Vector::new(0.0, 0.0, 0.0),
+            Vector::new(1.0, 0.0, 0.0),
+            Vector::new(1.0, 1.0, 0.0),
+            Vector::new(0.0, 1.0, 0.0),
+        ];
+        let mut lower = Face::polygon(&[a, b, c], Vector::Z);
+        let mut upper = Face::polygon(&[a, c, d], Vector::Z);
+        lower.boundary[2].continued = true; // c -> a
+        upper.boundary[0].continued = true; // a -> c
+        upper.boundary[0].closed = false;
+        let square = Face::polygon(&[a, b, c, d], Vector::Z);
+        for offset in [-1e-4, -1e-9, 0.0, 1e-9, 1e-4] {
+            // the rod's end at (0.5 + offset, 0.5) on or beside the diagonal x = y
+            let end = Vector::new(0.5 + offset, 0.5, R - 1e-6);
+            let r = rod(end - Vector::Y * 0.05, Vector::Y);
+            let caps: Vec<PointPart> = [lower, upper]
+                .iter()
+                .filter_map(|f| rod_face_contact(&r, f))
+                .flat_map(|c| c.points.into_iter().flatten())
+                .filter(|p| (p.point.y - 0.5).abs() < 1e-9)
+                .collect();
+            let whole = rod_face_contact(&r, &square).unwrap().points[1].unwrap();
+            assert_eq!(caps.len(), 1, "offset {offset}: {caps:?}");
+            assert_eq!(caps[0].weight, whole.weight, "offset {offset}");
+            assert_eq!(caps[0].weight, 1.0);
+        }
     }
 
     /// A rod lying across the edge of a square face: the face carries the part over it, the
