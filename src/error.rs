@@ -25,6 +25,14 @@ pub enum DemError {
         /// What was expected.
         reason: String,
     },
+    /// A file that cannot be read or parsed (an STL mesh).
+    #[error("{path}: {reason}")]
+    File {
+        /// The file, as given.
+        path: String,
+        /// What is wrong, with where (a line, a triangle) when known.
+        reason: String,
+    },
 }
 
 impl DemError {
@@ -34,6 +42,14 @@ impl DemError {
             field: field.into(),
             value: value.to_string(),
             reason: reason.to_string(),
+        }
+    }
+
+    /// A file that cannot be read or parsed.
+    pub fn file(path: impl Into<String>, reason: impl Into<String>) -> Self {
+        DemError::File {
+            path: path.into(),
+            reason: reason.into(),
         }
     }
 

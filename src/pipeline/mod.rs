@@ -322,7 +322,7 @@ impl DemPipeline {
         self.register(collider, Some(body), wall.shape, wall.material, colliders)
     }
 
-    /// Makes an existing half-space or cuboid collider a DEM wall of `material`: rods then
+    /// Makes an existing half-space, cuboid or triangle-mesh (taken two-sided) collider a DEM wall of `material`: rods then
     /// touch it with the paper's laws. The collider may have no parent (rapier's usual
     /// ground) or a fixed or kinematic parent; a kinematic wall's velocity enters friction.
     /// Under the neighbour list the collider's collision groups are set to [`DEM_GROUP`]
@@ -348,7 +348,7 @@ impl DemPipeline {
             DemError::unknown(
                 format!("{what}.collider"),
                 format!("{collider:?}"),
-                "a wall must be a half-space or a cuboid",
+                "a wall must be a half-space, a cuboid or a triangle mesh",
             )
         })?;
         let body = co.parent();
