@@ -128,7 +128,13 @@ impl Face {
     pub fn clip(&self, rod: &RodAxis) -> Option<(f64, f64)> {
         let mut range = (-rod.half_length, rod.half_length);
         for e in self.sides() {
-            range = clip_half_line(range, rod, e.point, e.inward)?;
+            // an axis lying exactly in the plane of a side shared by two coplanar faces
+            // belongs to the one that owns the side, as its ends do in `contains`
+            range = if e.closed {
+                clip_half_line(range, rod, e.point, e.inward)?
+            } else {
+                clip_open_half_line(range, rod, e.point, e.inward)?
+            };
         }
         Some(range)
     }
@@ -288,6 +294,34 @@ mod tests {
         let off = rod(Vector::new(-0.06, 0.5, 0.002), Vector::X);
         assert_eq!(f.clip(&off), None);
         assert_eq!(Face::plane(Vector::ZERO, n).clip(&off), Some((-0.05, 0.05)));
+    }
+
+    /// Two triangles of a square share its diagonal, closed on the first: a rod lying exactly
+    /// along the diagonal is over the first only (over both, it would be carried twice).
+    #[test]
+    fn an_axis_on_a_shared_side_belongs_to_the_face_that_owns_it() {
+        let [a, b, c, d] = [
+            Vector::new(0.0, 0.0, 0.0),
+            Vector::new(1.0, 0.0, 0.0),
+            Vector::new(1.0, 1.0, 0.0),
+            Vector::new(0.0, 1.0, 0.0),
+        ];
+        let lower = Face::polygon(&[a, b, c], Vector::Z);
+        let mut upper = Face::polygon(&[c, d, a], Vector::Z);
+        // the same plane as the lower face's side c -> a, opposite normal, open
+        upper.boundary[2] = FaceEdge {
+            point: lower.boundary[2].point,
+            inward: -lower.boundary[2].inward,
+            closed: false,
+            continued: true,
+        };
+        let along = rod(Vector::new(0.5, 0.5, 0.001), Vector::new(1.0, 1.0, 0.0));
+        assert_eq!(lower.clip(&along), Some((-0.05, 0.05)));
+        assert_eq!(upper.clip(&along), None);
+        // a rod crossing the diagonal is split between the two at the same parameter
+        let across = rod(Vector::new(0.5, 0.5, 0.001), Vector::X);
+        let (l, u) = (lower.clip(&across).unwrap(), upper.clip(&across).unwrap());
+        assert_eq!((l.0, u.1), (0.0, 0.0));
     }
 
     /// A box edge along y between the top (+z) and the side (+x) of the unit cube: its region
