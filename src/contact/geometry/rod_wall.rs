@@ -42,22 +42,23 @@ pub fn rod_face_contact(rod: &RodAxis, face: &Face) -> Option<Contact> {
     if z_center - h * dz.abs() >= r {
         return None;
     }
-    let (mut s0, mut s1) = face.clip(rod)?;
     // only the part of the axis in front of the face touches it: a rod behind a one-sided face
-    // is on the far side of the wall (inside a solid box, across the bottom face)
-    if dz != 0.0 {
-        let crossing = -z_center / dz;
-        if dz > 0.0 {
-            s0 = s0.max(crossing);
+    // is on the far side of the wall (inside a solid box, across the bottom face). No such
+    // part leaves the caps to decide on their own: an end exactly on a side that the face
+    // owns ([`Face::contains`]) is the face's even where rounding clips the axis to nothing.
+    let stretch = face.clip(rod).and_then(|(s0, s1)| {
+        if dz != 0.0 {
+            let crossing = -z_center / dz;
+            let (s0, s1) = if dz > 0.0 {
+                (s0.max(crossing), s1)
+            } else {
+                (s0, s1.min(crossing))
+            };
+            (s0 <= s1).then_some((s0, s1))
         } else {
-            s1 = s1.min(crossing);
+            (z_center >= 0.0).then_some((s0, s1))
         }
-        if s1 < s0 {
-            return None;
-        }
-    } else if z_center < 0.0 {
-        return None;
-    }
+    });
     let cos_tilt = (1.0 - dz * dz).max(0.0).sqrt();
     let height = |s: f64| z_center + s * dz;
     // the generator's penetration, and its offset from the axis
@@ -67,7 +68,10 @@ pub fn rod_face_contact(rod: &RodAxis, face: &Face) -> Option<Contact> {
     } else {
         Vector::ZERO
     };
-    let line = line_profile(generator(s0), generator(s1), s1 - s0).map(|profile| {
+    let line = stretch.and_then(|(s0, s1)| {
+        line_profile(generator(s0), generator(s1), s1 - s0).map(|profile| (s0, profile))
+    });
+    let line = line.map(|(s0, profile)| {
         let s = s0 + profile.centroid;
         let depth = generator(s).max(0.0);
         LinePart {
@@ -122,7 +126,11 @@ pub fn rod_face_contact(rod: &RodAxis, face: &Face) -> Option<Contact> {
         .iter()
         .flatten()
         .map(|p| p.overlap)
-        .chain(line.map(|_| generator(s0).max(generator(s1))))
+        .chain(
+            stretch
+                .filter(|_| line.is_some())
+                .map(|(s0, s1)| generator(s0).max(generator(s1))),
+        )
         .fold(0.0, f64::max);
     let pattern = if line.is_some() {
         ContactPattern::CylinderWall
@@ -307,10 +315,14 @@ mod tests {
         upper.boundary[0].continued = true; // a -> c
         upper.boundary[0].closed = false;
         let square = Face::polygon(&[a, b, c, d], Vector::Z);
-        for offset in [-1e-4, -1e-9, 0.0, 1e-9, 1e-4] {
-            // the rod's end at (0.5 + offset, 0.5) on or beside the diagonal x = y
+        for (offset, from) in [-1e-4, -1e-9, 0.0, 1e-9, 1e-4]
+            .into_iter()
+            .flat_map(|o| [(o, -Vector::Y), (o, Vector::Y)])
+        {
+            // the rod's end at (0.5 + offset, 0.5) on or beside the diagonal x = y, its axis
+            // from the lower triangle (which owns the diagonal) or from the upper one
             let end = Vector::new(0.5 + offset, 0.5, R - 1e-6);
-            let r = rod(end - Vector::Y * 0.05, Vector::Y);
+            let r = rod(end + from * 0.05, -from);
             let caps: Vec<PointPart> = [lower, upper]
                 .iter()
                 .filter_map(|f| rod_face_contact(&r, f))
@@ -318,7 +330,7 @@ mod tests {
                 .filter(|p| (p.point.y - 0.5).abs() < 1e-9)
                 .collect();
             let whole = rod_face_contact(&r, &square).unwrap().points[1].unwrap();
-            assert_eq!(caps.len(), 1, "offset {offset}: {caps:?}");
+            assert_eq!(caps.len(), 1, "offset {offset}, from {from}: {caps:?}");
             assert_eq!(caps[0].weight, whole.weight, "offset {offset}");
             assert_eq!(caps[0].weight, 1.0);
         }
