@@ -18,9 +18,10 @@
 //!
 //! **How.** Rod pairs from parry's [`Bvh`] over the rods' axis boxes (inflated by `r + s/2`),
 //! self-traversed, then filtered by the exact segment distance; wall features from a static
-//! [`Bvh`] per bounded wall, queried with each rod's box in the wall's frame, filtered by the
-//! feature's own contact test at radius `r + s`. The states of pairs that persist are carried
-//! into the new list by a merge of the two sorted lists. Buffers are kept between builds.
+//! [`Bvh`] per bounded wall, queried with each rod's box in the wall's frame grown by `r + s`
+//! (a half-space's one face: its contact test at radius `r + s`). The states of pairs that
+//! persist are carried into the new list by a merge of the two sorted lists. Buffers are kept
+//! between builds.
 
 use crate::contact::geometry::{closest_axis_parameters, RodAxis};
 use crate::contact::ContactState;
@@ -339,24 +340,30 @@ impl NeighborList {
         let local = to_local(&rods.axes[i], pose, self.skin);
         let geometry = wall.geometry();
         let pairs = &mut self.wall_pairs;
-        let mut add = |feature: Feature| {
-            if geometry.contact(feature, &local, 0.0).is_some() {
-                pairs.push(WallPair {
-                    rod: i as u32,
-                    wall: w,
-                    feature,
-                    state: ContactState::default(),
-                });
-            }
+        let pair = |feature: Feature| WallPair {
+            rod: i as u32,
+            wall: w,
+            feature,
+            state: ContactState::default(),
         };
         match wall.tree() {
+            // Every feature whose box the rod's box grown by r + s meets: the feature's own
+            // contact test at radius r + s is no bound for a bounded feature, whose region a
+            // rod enters by moving along the surface, not towards it (a rod sliding across the
+            // side of a face into its neighbour's prism, or past a cuboid's edge).
             Some(tree) => {
                 let aabb = segment_aabb(&local, local.radius);
-                for leaf in tree.intersect_aabb(&aabb) {
-                    add(geometry.feature(leaf));
-                }
+                pairs.extend(
+                    tree.intersect_aabb(&aabb)
+                        .map(|leaf| pair(geometry.feature(leaf))),
+                );
             }
-            None => geometry.features().for_each(&mut add),
+            None => pairs.extend(
+                geometry
+                    .features()
+                    .filter(|&f| geometry.contact(f, &local, 0.0).is_some())
+                    .map(pair),
+            ),
         }
     }
 }
