@@ -39,6 +39,12 @@
 //! # Ok::<(), rapier_rods::DemError>(())
 //! ```
 //!
+//! ## Walls
+//! Half-spaces, cuboids and triangle meshes ([`WallBuilder::plane`], [`WallBuilder::cuboid`],
+//! [`WallBuilder::mesh`], [`WallBuilder::stl`]), each a set of faces, edges and vertices the
+//! rods touch with the wall laws ([`wall`]); [`wall::shapes`] generates silos, hoppers and
+//! drums.
+//!
 //! ## Choices the paper leaves open
 //! Each is documented where it is made: effective mass and the tensile end in
 //! [`contact::damping`], the zero-slip friction in [`contact::friction`], the parallel/inclined
@@ -71,7 +77,7 @@ pub use pipeline::{
 };
 pub use rod::{RodBuilder, RodShape};
 pub use timestep::PatternLaw;
-pub use wall::{WallBuilder, WallShape};
+pub use wall::{MeshSides, MeshWall, WallBuilder, WallMesh, WallShape};
 pub use world::{ContactModel, PairLaws, RodWorld, TimeStepReport, STOCK_TIME_STEP};
 
 /// Everything a rapier app needs to add rods, with rapier's prelude.
@@ -79,8 +85,8 @@ pub mod prelude {
     pub use crate::contact::{ContactEnd, ContactPattern, LineLaw};
     pub use crate::{
         CandidateSource, ContactModel, ContactRecord, DemError, DemHooks, DemPipeline, DemSettings,
-        Material, MaterialId, MaterialSet, PairProperties, RodBuilder, RodHandle, RodShape,
-        RodWorld, WallBuilder, WallHandle,
+        Material, MaterialId, MaterialSet, MeshSides, PairProperties, RodBuilder, RodHandle,
+        RodShape, RodWorld, WallBuilder, WallHandle, WallMesh,
     };
     pub use rapier3d_f64::prelude::*;
 }

@@ -9,7 +9,7 @@
 use crate::contact::geometry::{
     rod_edge_contact, rod_face_contact, rod_vertex_contact, Contact, Edge, Face, RodAxis, Vertex,
 };
-use rapier3d_f64::math::Vector;
+use rapier3d_f64::math::{Matrix, Vector};
 use rapier3d_f64::parry::bounding_volume::Aabb;
 
 /// Which feature of a wall.
@@ -135,7 +135,7 @@ impl WallGeometry {
                 if f.sides == 0 {
                     return None;
                 }
-                Some(points_aabb(f.sides().iter().map(|e| e.point)))
+                Some(points_aabb(face_corners(f)))
             }
             Feature::Edge(i) => {
                 let e = &self.edges[i as usize];
@@ -169,9 +169,32 @@ impl WallGeometry {
     pub fn radius(&self) -> f64 {
         self.faces
             .iter()
-            .flat_map(|f| f.sides().iter().map(|e| e.point.length()))
+            .flat_map(|f| face_corners(f).map(|c| c.length()))
             .fold(0.0, f64::max)
     }
+}
+
+/// The corners of a face's polygon: where consecutive sides meet in the face's plane. A
+/// side's point is any point of it (two coplanar mesh triangles give their shared side one
+/// point, so that their prisms meet exactly), not necessarily the corner where it starts.
+fn face_corners(f: &Face) -> impl Iterator<Item = Vector> + '_ {
+    let sides = f.sides();
+    (0..sides.len()).map(move |i| {
+        let (p, q) = (&sides[(i + sides.len() - 1) % sides.len()], &sides[i]);
+        // (c - p.point)·p.inward = 0, (c - q.point)·q.inward = 0, (c - f.point)·n = 0
+        let rows = Matrix::from_cols(p.inward, q.inward, f.normal).transpose();
+        let rhs = Vector::new(
+            p.point.dot(p.inward),
+            q.point.dot(q.inward),
+            f.point.dot(f.normal),
+        );
+        let corner = rows.inverse() * rhs;
+        if corner.is_finite() {
+            corner
+        } else {
+            q.point // parallel sides: no corner between them (not a valid polygon)
+        }
+    })
 }
 
 fn points_aabb(points: impl Iterator<Item = Vector>) -> Aabb {

@@ -18,9 +18,10 @@
 //!   marked [`FaceEdge::continued`] (a cap crossing it is handed over, not faded out). Both
 //!   sides are replaced by one plane, the bisector of the two triangles' side planes (each
 //!   weighted by its triangle's height over the edge, so a sliver follows its big
-//!   neighbour), with opposite normals: the two prisms then meet exactly, with no gap in
-//!   which a rod's end would fall through and no overlap, even where the two planes differ by
-//!   the flatness tolerance.
+//!   neighbour), with opposite normals through one point: the two prisms then meet exactly
+//!   (`(p - q)·b` and `(p - q)·(-b)` are exact negatives), with no gap in which a rod's end
+//!   would fall through and no overlap, even where the two triangles' planes differ by the
+//!   flatness tolerance; a rod lying exactly along the side belongs to the closed one.
 //! - **convex** (ω > 180°): an [`Edge`] with the two triangles' inward side normals; its
 //!   region is the part of the wedge outside both prisms.
 //! - **concave** (ω < 180°): nothing; both prisms cover the wedge, a rod in the corner
@@ -173,11 +174,13 @@ pub fn mesh_geometry(mesh: &WallMesh, sides: MeshSides) -> Result<WallGeometry, 
                 if !paired[a.triangle][a.side] && !paired[b.triangle][b.side] {
                     paired[a.triangle][a.side] = true;
                     paired[b.triangle][b.side] = true;
-                    let plane = (a.inward * a.height - b.inward * b.height).normalize();
+                    let plane = a.inward * a.height - b.inward * b.height;
+                    let plane = (plane - e * plane.dot(e)).normalize();
                     for (x, inward, closed) in [
                         (a, plane, a.triangle < b.triangle),
                         (b, -plane, b.triangle < a.triangle),
                     ] {
+                        // one point for both: the two planes are then exactly one
                         faces[x.triangle].boundary[x.side] = FaceEdge {
                             point: q,
                             inward,
