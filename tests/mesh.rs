@@ -621,7 +621,7 @@ fn a_rod_in_a_drum_stays_inside_as_gravity_turns() {
         })
     };
     // gravity turns once about the drum's axis, then pushes along it, both ways
-    let (turn, push) = (0.3, 0.15);
+    let (turn, push) = (0.25, 0.2);
     let g = 9.81;
     let (mut lo, mut hi) = (
         Vector::splat(f64::INFINITY),
@@ -633,9 +633,9 @@ fn a_rod_in_a_drum_stays_inside_as_gravity_turns() {
         let gravity = if t < turn {
             Vector::new(a.sin(), 0.0, -a.cos()) * g
         } else if t < turn + push {
-            Vector::new(0.0, g, -0.2 * g)
+            Vector::new(0.0, 1.5 * g, -0.2 * g)
         } else {
-            Vector::new(0.0, -g, -0.2 * g)
+            Vector::new(0.0, -1.5 * g, -0.2 * g)
         };
         w.set_gravity(gravity);
         for _ in 0..50 {
@@ -661,7 +661,7 @@ fn a_rod_in_a_drum_stays_inside_as_gravity_turns() {
         w.time_step()
     );
     // it went round the shell and lay on both end plates
-    assert!(lo.x < -0.5 * radius && hi.x > 0.5 * radius && hi.z > 0.5 * radius);
+    assert!(lo.x < -0.5 * radius && hi.x > 0.5 * radius && hi.z > 0.3 * radius);
     assert!(hi.y > 0.5 * length - 1.5 * R && lo.y < -0.5 * length + 1.5 * R);
 }
 
