@@ -164,7 +164,8 @@ pub fn mesh_geometry(mesh: &WallMesh, sides: MeshSides) -> Result<WallGeometry, 
             let faces_in = |x: &Around, sign: f64| {
                 faces[x.triangle].normal.dot(e.cross(x.inward)) * sign > 0.0
             };
-            if !two_sided && !(faces_in(&a, 1.0) && faces_in(&b, -1.0)) {
+            let free = two_sided || (faces_in(&a, 1.0) && faces_in(&b, -1.0));
+            if !free {
                 continue;
             }
             let departure = opening - PI;
