@@ -48,8 +48,8 @@
 //! ## Choices the paper leaves open
 //! Each is documented where it is made: effective mass and the tensile end in
 //! [`contact::damping`], the zero-slip friction in [`contact::friction`], the parallel/inclined
-//! switch in [`contact::law::rod_rod_forces`], line/cap on a wall in
-//! [`contact::geometry::rod_wall_contact`], the line-fit load range in [`contact::LineLaw`],
+//! switch in [`contact::geometry::rod_rod`], line/cap on a wall in
+//! [`contact::geometry::rod_wall`], the line-fit load range in [`contact::LineLaw`],
 //! densities in [`Material`], friction and restitution defaults in [`PairProperties`], the
 //! time step in [`timestep`].
 
