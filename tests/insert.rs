@@ -354,3 +354,52 @@ fn pour_due_times_follow_the_rate() {
     assert_eq!(pour.pour_at(10.0, &mut world).unwrap().total, 50);
     assert_eq!(world.dem.rod_count(), 50);
 }
+
+/// Rods inserted into a conical hopper's mesh keep clear of its triangles: after one force
+/// evaluation the DEM's own rod-wall geometry (independent of the parry distance the
+/// insertion uses) finds no wall contact, while a looser clearance test of the same rods,
+/// moved down by more than the clearance, finds some (so the check can see a contact).
+#[test]
+fn insertion_keeps_clear_of_a_mesh_wall() {
+    use rapier_rods::wall::shapes;
+    let mut world = RodWorld::new(MaterialSet::paper());
+    let abs = world.dem.materials().id("abs").unwrap();
+    let hopper = shapes::conical_hopper(0.06, 0.02, 0.04, 32).unwrap();
+    world
+        .insert_wall(WallBuilder::mesh(hopper, abs).unwrap())
+        .unwrap();
+    let ins = resolve(
+        r#"{ "region": { "cylinder": { "base": [0, 0, 0.01], "axis": [0, 0, 1],
+                                       "radius": 0.03, "height": 0.04 } },
+             "count": 150,
+             "rods": { "radius": 1e-3, "length": 6e-3, "material": "brass" },
+             "seed": 5, "clearance": 1e-4 }"#,
+    );
+    let handles = ins.insert_into(&mut world).unwrap();
+    assert_eq!(handles.len(), 150);
+    let wall_contacts = |world: &mut RodWorld| {
+        let p = &mut world.physics;
+        world.dem.apply_forces(
+            &p.integration_parameters,
+            &mut p.bodies,
+            &mut p.colliders,
+            &p.narrow_phase,
+        );
+        world
+            .contacts()
+            .iter()
+            .filter(|c| matches!(c.other, ContactOther::Wall(..)))
+            .count()
+    };
+    assert_eq!(wall_contacts(&mut world), 0);
+    // push every rod outwards by 1.5 mm: many now touch the cone
+    for h in &handles {
+        let body = &mut world.physics.bodies[h.body];
+        let c = body.translation();
+        let out = Vector::new(c.x, c.y, 0.0).normalize_or_zero() * 1.5e-3;
+        body.set_translation(c + out, true);
+    }
+    let touching = wall_contacts(&mut world);
+    println!("after pushing out: {touching} wall contacts");
+    assert!(touching > 10, "{touching}");
+}

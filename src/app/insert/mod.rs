@@ -378,7 +378,7 @@ impl Insertion {
         existing: &[RodAxis],
         extra: &[Obstacle],
     ) -> Result<Vec<(RodBuilder, RodAxis)>, InsertError> {
-        let obstacles: Vec<Obstacle> = self.obstacles.iter().chain(extra).copied().collect();
+        let obstacles: Vec<Obstacle> = self.obstacles.iter().chain(extra).cloned().collect();
         let largest = self.rods.largest();
         let mut placer = Placer::default();
         placer.reset(

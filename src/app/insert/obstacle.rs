@@ -6,6 +6,8 @@ use crate::error::DemError;
 use crate::wall::WallShape;
 use crate::world::RodWorld;
 use rapier3d_f64::math::{Pose, Rotation, Vector};
+use rapier3d_f64::parry::query;
+use rapier3d_f64::parry::shape::{Segment, SharedShape};
 
 /// An obstacle, as written in scene files:
 ///
@@ -36,7 +38,7 @@ pub enum ObstacleSpec {
 }
 
 /// A checked obstacle.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Debug)]
 pub enum Obstacle {
     /// Rods keep `(p - point) · normal >= r + clearance` at both axis ends.
     Plane {
@@ -52,6 +54,40 @@ pub enum Obstacle {
         /// Half extents (m).
         half_extents: Vector,
     },
+    /// Rods keep their axis at least `r + clearance` from a collider's shape (a mesh wall's
+    /// triangles), by parry's distance query.
+    Shape {
+        /// The shape's pose.
+        pose: Pose,
+        /// The shape.
+        shape: SharedShape,
+    },
+}
+
+/// Planes and boxes by value, shapes by identity (the same shared shape).
+impl PartialEq for Obstacle {
+    fn eq(&self, other: &Self) -> bool {
+        match (self, other) {
+            (
+                Obstacle::Plane { point, normal },
+                Obstacle::Plane {
+                    point: p,
+                    normal: n,
+                },
+            ) => point == p && normal == n,
+            (
+                Obstacle::Box { pose, half_extents },
+                Obstacle::Box {
+                    pose: p,
+                    half_extents: h,
+                },
+            ) => pose == p && half_extents == h,
+            (Obstacle::Shape { pose, shape }, Obstacle::Shape { pose: p, shape: s }) => {
+                pose == p && std::sync::Arc::ptr_eq(&shape.0, &s.0)
+            }
+            _ => false,
+        }
+    }
 }
 
 fn v3(a: [f64; 3]) -> Vector {
@@ -128,6 +164,17 @@ impl Obstacle {
                     inv.transform_point(b),
                     half_extents,
                 ) >= gap * gap
+            }
+            Obstacle::Shape {
+                ref pose,
+                ref shape,
+            } => {
+                let axis = Segment::new(a, b);
+                // parry answers an error only for pairs it has no algorithm for; such a shape
+                // is never made an obstacle (see `push_world_obstacles`), and if one were, the
+                // rod is taken as blocked rather than let through.
+                query::distance(pose, shape.as_ref(), &Pose::IDENTITY, &axis)
+                    .is_ok_and(|d| d.distance >= gap)
             }
         }
     }
@@ -214,6 +261,10 @@ pub(crate) fn push_world_obstacles(world: &RodWorld, out: &mut Vec<Obstacle>) {
             Some(WallShape::Cuboid { half_extents }) => {
                 out.push(Obstacle::Box { pose, half_extents })
             }
+            Some(WallShape::Mesh(_)) => out.push(Obstacle::Shape {
+                pose,
+                shape: co.shared_shape().clone(),
+            }),
             None => {}
         }
     }
