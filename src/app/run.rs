@@ -273,6 +273,7 @@ pub fn run_scene(scene: &Scene, options: &RunOptions) -> Result<RunResult, RunEr
         write_trajectory_csv(&dir.join("trajectory.csv"), &trajectory)?;
         write_contacts_csv(&dir.join("contacts.csv"), &contacts)?;
         write_vtk_series(&dir.join("vtk"), &frames)?;
+        crate::app::viewer::write_geometry_json(&dir.join("geometry.json"), &world)?;
         let json = serde_json::to_string_pretty(&result.summary).expect("summary serialises");
         output::write_atomic(&dir.join("summary.json"), |w| w.write_all(json.as_bytes()))?;
         let label = options.label.clone().unwrap_or_else(|| scene_name(scene));

@@ -1,8 +1,10 @@
-//! The rapier-rods command line: run a scene, compare scenes and contact laws, print the laws.
+//! The rapier-rods command line: run a scene, compare scenes and contact laws, print the laws,
+//! replay a run in the browser.
 
 use clap::{Parser, Subcommand, ValueEnum};
 use rapier_rods::app::run::{run_scene, write_comparison, LabelledRun, RunOptions};
 use rapier_rods::app::scene::Scene;
+use rapier_rods::app::viewer::{self, ViewerOptions, MAX_DATA_BYTES_LIMIT};
 use rapier_rods::{ContactModel, RodWorld, TimeStepReport};
 use serde_json::{json, Map, Value};
 use std::path::{Path, PathBuf};
@@ -65,6 +67,16 @@ enum Command {
         /// Simulated time (s), instead of each scene's duration.
         #[arg(long, allow_negative_numbers = true)]
         duration: Option<f64>,
+    },
+    /// Writes OUT_DIR/viewer.html: a 3D replay of a run (rods, walls, play/pause, time slider,
+    /// orbit camera) that opens in a browser with no network.
+    View {
+        /// The output folder of `rapier-rods run` (needs geometry.json and trajectory.csv).
+        out_dir: PathBuf,
+        /// Largest size of the frame data in the page (MiB, before base64); above it every
+        /// k-th frame is kept.
+        #[arg(long, default_value_t = 32, value_parser = clap::value_parser!(u32).range(1..=(MAX_DATA_BYTES_LIMIT >> 20) as i64))]
+        max_mib: u32,
     },
     /// Prints each applicable pattern's law, stiffness, damping and contact duration for every
     /// pair of materials that can touch in the scene, and the time step chosen.
@@ -178,6 +190,23 @@ fn execute(command: Command) -> Result<(), Box<dyn std::error::Error>> {
             for p in write_comparison(&out, &runs)? {
                 println!("{}", p.display());
             }
+        }
+        Command::View { out_dir, max_mib } => {
+            let report = viewer::view(
+                &out_dir,
+                &ViewerOptions {
+                    max_data_bytes: (max_mib as usize) << 20,
+                },
+            )?;
+            if let Some(note) = &report.note {
+                eprintln!("note: {note}");
+            }
+            println!(
+                "{} ({} frames, {:.1} MiB); open it in a browser",
+                report.path.display(),
+                report.frames_kept,
+                report.page_bytes as f64 / f64::from(1 << 20)
+            );
         }
         Command::Laws { scene, json } => {
             let s = Scene::load(&scene)?;

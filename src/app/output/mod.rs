@@ -14,7 +14,9 @@ mod vtk;
 use std::path::PathBuf;
 
 pub use atomic::{write_atomic, write_atomic_png};
-pub use csv_out::{write_contacts_csv, write_trajectory_csv, ContactSample, RodSample};
+pub use csv_out::{
+    write_contacts_csv, write_trajectory_csv, ContactSample, RodSample, TRAJECTORY_HEADER,
+};
 pub use plot::{
     palette, plot_lines, plot_panels, plot_snapshots, register_fonts, RodOutline, Series,
 };
