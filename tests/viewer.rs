@@ -1,0 +1,423 @@
+//! `rapier-rods view`: the page is self-contained and holds the trajectory's numbers, bad run
+//! folders get errors naming the file, and (with Chromium) the rods are drawn where the
+//! trajectory says.
+
+use rapier_rods::app::viewer::{self, ViewerError, ViewerOptions};
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+/// A folder under the system's temporary folder, removed when dropped (also on failure).
+struct TempDir(PathBuf);
+
+impl TempDir {
+    fn new(name: &str) -> TempDir {
+        let dir = std::env::temp_dir().join(format!(
+            "rapier-rods-viewer-test-{}-{name}",
+            std::process::id()
+        ));
+        let _ = std::fs::remove_dir_all(&dir);
+        std::fs::create_dir_all(&dir).expect("create the test folder");
+        TempDir(dir)
+    }
+}
+
+impl Drop for TempDir {
+    fn drop(&mut self) {
+        let _ = std::fs::remove_dir_all(&self.0);
+    }
+}
+
+fn cli() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_rapier-rods"))
+}
+
+/// Runs the brass chute (arrangement A) for `duration` seconds into `dir/run`.
+fn run_chute(dir: &Path, duration: f64) -> PathBuf {
+    let out = dir.join("run");
+    let scene = concat!(env!("CARGO_MANIFEST_DIR"), "/scenes/chute_brass_a.json");
+    let status = cli()
+        .args(["run", scene, "--quiet", "--duration", &duration.to_string()])
+        .arg("--out")
+        .arg(&out)
+        .output()
+        .expect("start rapier-rods");
+    assert!(
+        status.status.success(),
+        "{}",
+        String::from_utf8_lossy(&status.stderr)
+    );
+    out
+}
+
+/// The trajectory's rows: time, rod, then the 13 numbers.
+fn trajectory_rows(run: &Path) -> Vec<Vec<f64>> {
+    let mut reader = csv::Reader::from_path(run.join("trajectory.csv")).unwrap();
+    reader
+        .records()
+        .map(|r| r.unwrap().iter().map(|f| f.parse().unwrap()).collect())
+        .collect()
+}
+
+/// The data block of a page, parsed.
+fn data_block(html: &str) -> serde_json::Value {
+    let open = r#"<script type="application/json" id="rapier-rods-data">"#;
+    let start = html.find(open).expect("data block") + open.len();
+    let end = start
+        + html[start..]
+            .find("</script>")
+            .expect("end of the data block");
+    serde_json::from_str(&html[start..end]).expect("the data block is JSON")
+}
+
+/// Standard base64, decoded independently of the crate's encoder.
+fn unbase64(text: &str) -> Vec<u8> {
+    let value = |c: u8| -> u32 {
+        match c {
+            b'A'..=b'Z' => u32::from(c - b'A'),
+            b'a'..=b'z' => u32::from(c - b'a') + 26,
+            b'0'..=b'9' => u32::from(c - b'0') + 52,
+            b'+' => 62,
+            b'/' => 63,
+            _ => panic!("not base64: {c}"),
+        }
+    };
+    let mut out = Vec::new();
+    for chunk in text.as_bytes().chunks(4) {
+        let data: Vec<u8> = chunk.iter().copied().filter(|&c| c != b'=').collect();
+        let n = data
+            .iter()
+            .enumerate()
+            .fold(0u32, |n, (k, &c)| n | value(c) << (18 - 6 * k));
+        out.extend_from_slice(&n.to_be_bytes()[1..data.len()]);
+    }
+    out
+}
+
+fn f32s(bytes: &[u8]) -> Vec<f64> {
+    bytes
+        .chunks(4)
+        .map(|b| f64::from(f32::from_le_bytes(b.try_into().unwrap())))
+        .collect()
+}
+
+#[test]
+fn the_page_is_self_contained_and_holds_the_trajectory() {
+    let tmp = TempDir::new("page");
+    let run = run_chute(&tmp.0, 0.02);
+    let out = cli().arg("view").arg(&run).output().unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let html = std::fs::read_to_string(run.join("viewer.html")).unwrap();
+
+    // Nothing to fetch: no linked files, exactly the two inline scripts, and the only URL is
+    // the XHTML namespace three.js names when it makes elements.
+    for linked in [" src=", " href=", "<link", "@import", "url("] {
+        assert!(!html.contains(linked), "the page links something: {linked}");
+    }
+    assert_eq!(html.matches("<script").count(), 2);
+    assert_eq!(html.matches("</script>").count(), 2);
+    for (at, _) in html.match_indices("://") {
+        let scheme = &html[..at];
+        if scheme.ends_with("http") || scheme.ends_with("https") {
+            assert!(
+                html[at..].starts_with("://www.w3.org/"),
+                "the page names a web address at byte {at}"
+            );
+        }
+    }
+
+    // The data decode to the trajectory's numbers.
+    let data = data_block(&html);
+    let rows = trajectory_rows(&run);
+    let frames = &data["frames"];
+    let (count, rods) = (
+        frames["count"].as_u64().unwrap() as usize,
+        frames["rods"].as_u64().unwrap() as usize,
+    );
+    assert_eq!(rods, 6);
+    assert_eq!(count * rods, rows.len());
+    assert_eq!(frames["kept_every"], 1);
+    let origin: Vec<f64> = data["origin"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|v| v.as_f64().unwrap())
+        .collect();
+    let time: Vec<f64> = unbase64(frames["time"].as_str().unwrap())
+        .chunks(8)
+        .map(|b| f64::from_le_bytes(b.try_into().unwrap()))
+        .collect();
+    let position = f32s(&unbase64(frames["position"].as_str().unwrap()));
+    let speed = f32s(&unbase64(frames["speed"].as_str().unwrap()));
+    let quaternion: Vec<f64> = unbase64(frames["quaternion"].as_str().unwrap())
+        .chunks(2)
+        .map(|b| f64::from(i16::from_le_bytes(b.try_into().unwrap())) / 32767.0)
+        .collect();
+    assert_eq!(time.len(), count);
+    assert_eq!(position.len(), count * rods * 3);
+    assert_eq!(quaternion.len(), count * rods * 4);
+    let mut max_speed = 0.0f64;
+    for row in &rows {
+        let frame = time
+            .iter()
+            .position(|&t| t == row[0])
+            .expect("the row's time is a frame");
+        let k = frame * rods + row[1] as usize;
+        for c in 0..3 {
+            let p = position[3 * k + c] + origin[c];
+            assert!(
+                (p - row[2 + c]).abs() < 1e-7,
+                "rod {} at t = {}: {p}",
+                row[1],
+                row[0]
+            );
+        }
+        for c in 0..4 {
+            assert!((quaternion[4 * k + c] - row[5 + c]).abs() <= 0.5 / 32767.0 + 1e-12);
+        }
+        let v = (row[9] * row[9] + row[10] * row[10] + row[11] * row[11]).sqrt();
+        assert!(
+            (speed[k] - v).abs() <= 1e-6 * v.max(1e-3),
+            "{} {v}",
+            speed[k]
+        );
+        max_speed = max_speed.max(v);
+    }
+    assert!((frames["max_speed"].as_f64().unwrap() - max_speed).abs() < 1e-12);
+
+    // Rods and walls as geometry.json has them; the chute's floor cut at its side walls.
+    let geometry: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(run.join("geometry.json")).unwrap()).unwrap();
+    assert_eq!(data["rods"], geometry["rods"]);
+    let walls = data["walls"].as_array().unwrap();
+    assert_eq!(walls.len(), 3);
+    assert_eq!(walls[0]["kind"], "plane");
+    for corner in walls[0]["corners"].as_array().unwrap() {
+        let y = corner[1].as_f64().unwrap() + origin[1];
+        let z = corner[2].as_f64().unwrap() + origin[2];
+        assert!(y.abs() <= 0.15 + 1e-9 && z.abs() < 1e-9, "{corner}");
+    }
+    let mut names: Vec<String> = std::fs::read_dir(&run)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    names.retain(|n| n.contains(".tmp"));
+    assert!(names.is_empty(), "temporaries left: {names:?}");
+}
+
+#[test]
+fn frames_above_the_limit_are_thinned_with_a_note() {
+    let tmp = TempDir::new("thin");
+    let run = run_chute(&tmp.0, 0.02);
+    let input = viewer::ViewerInput::load(&run).unwrap();
+    let total = input.frames.len();
+    assert_eq!(total, 5);
+    // Room for three frames of six rods: the first, the third and the last of five.
+    let per_frame = 8 + 6 * viewer::data::BYTES_PER_ROD_FRAME;
+    let page = run.join("small.html");
+    let report = viewer::write_viewer(
+        &input,
+        &page,
+        &ViewerOptions {
+            max_data_bytes: 3 * per_frame,
+        },
+    )
+    .unwrap();
+    assert_eq!((report.frames_kept, report.kept_every), (3, 2));
+    let note = report.note.unwrap();
+    assert!(note.contains("kept every 2nd frame and the last"), "{note}");
+    let data = data_block(&std::fs::read_to_string(&page).unwrap());
+    let time: Vec<f64> = unbase64(data["frames"]["time"].as_str().unwrap())
+        .chunks(8)
+        .map(|b| f64::from_le_bytes(b.try_into().unwrap()))
+        .collect();
+    let all: Vec<f64> = input.frames.iter().map(|f| f.time).collect();
+    assert_eq!(time, [all[0], all[2], all[4]]);
+
+    let err = viewer::write_viewer(
+        &input,
+        &page,
+        &ViewerOptions {
+            max_data_bytes: per_frame,
+        },
+    )
+    .unwrap_err();
+    assert!(
+        matches!(err, ViewerError::TooLarge { rods: 6, .. }),
+        "{err}"
+    );
+    assert!(err.to_string().contains("--max-mib"), "{err}");
+
+    // An input built by hand gets the loader's checks.
+    let mut bad = input.clone();
+    bad.frames[1].positions[2][0] = f64::NAN;
+    let err = viewer::write_viewer(&bad, &page, &ViewerOptions::default()).unwrap_err();
+    assert!(err.to_string().starts_with("frame 1 (t = "), "{err}");
+    let mut bad = input.clone();
+    bad.frames[3].speeds.pop();
+    let err = viewer::write_viewer(&bad, &page, &ViewerOptions::default()).unwrap_err();
+    assert!(
+        err.to_string().contains("does not hold the 6 rods"),
+        "{err}"
+    );
+}
+
+#[test]
+fn bad_folders_name_the_missing_or_malformed_file() {
+    let tmp = TempDir::new("bad");
+    let run = run_chute(&tmp.0, 0.01);
+    let view_err = |dir: &Path| -> String {
+        let e = viewer::view(dir, &ViewerOptions::default()).unwrap_err();
+        assert!(
+            !dir.join("viewer.html").exists(),
+            "a page was written for {dir:?}"
+        );
+        e.to_string()
+    };
+    let copy = |name: &str, skip: &str| -> PathBuf {
+        let d = tmp.0.join(name);
+        std::fs::create_dir_all(&d).unwrap();
+        for f in ["geometry.json", "trajectory.csv", "summary.json"] {
+            if f != skip {
+                std::fs::copy(run.join(f), d.join(f)).unwrap();
+            }
+        }
+        d
+    };
+
+    let nowhere = tmp.0.join("no-such-run");
+    let e = view_err(&nowhere);
+    assert!(
+        e.contains("no-such-run") && e.contains("no such folder"),
+        "{e}"
+    );
+
+    let d = copy("no-geometry", "geometry.json");
+    let e = view_err(&d);
+    assert!(e.contains("no-geometry/geometry.json is missing"), "{e}");
+
+    let d = copy("no-trajectory", "trajectory.csv");
+    let e = view_err(&d);
+    assert!(e.contains("no-trajectory/trajectory.csv is missing"), "{e}");
+
+    let d = copy("cut-geometry", "");
+    let text = std::fs::read_to_string(d.join("geometry.json")).unwrap();
+    std::fs::write(d.join("geometry.json"), &text[..text.len() / 2]).unwrap();
+    let e = view_err(&d);
+    assert!(
+        e.contains("cut-geometry/geometry.json: EOF") && e.contains("line"),
+        "{e}"
+    );
+
+    let d = copy("bad-radius", "");
+    let text = std::fs::read_to_string(d.join("geometry.json")).unwrap();
+    std::fs::write(
+        d.join("geometry.json"),
+        text.replacen("\"radius\": 0.00198", "\"radius\": -1", 1),
+    )
+    .unwrap();
+    let e = view_err(&d);
+    assert!(e.contains("geometry.json: rods[0].radius = -1"), "{e}");
+
+    let d = copy("bad-row", "");
+    let text = std::fs::read_to_string(d.join("trajectory.csv")).unwrap();
+    let mut lines: Vec<String> = text.lines().map(String::from).collect();
+    lines[3] = lines[3].replacen(',', ",x", 2);
+    std::fs::write(d.join("trajectory.csv"), lines.join("\n")).unwrap();
+    let e = view_err(&d);
+    assert!(e.contains("bad-row/trajectory.csv: line 4"), "{e}");
+
+    let d = copy("extra-rod", "");
+    let mut text = std::fs::read_to_string(d.join("trajectory.csv")).unwrap();
+    text.push_str("1,6,0,0,0,0,0,0,1,0,0,0,0,0,0\n");
+    std::fs::write(d.join("trajectory.csv"), text).unwrap();
+    let e = view_err(&d);
+    assert!(e.contains("rod = 6, but geometry.json has 6 rods"), "{e}");
+
+    let d = copy("bad-summary", "");
+    std::fs::write(d.join("summary.json"), "{ not json").unwrap();
+    let e = view_err(&d);
+    assert!(
+        e.contains("bad-summary/summary.json: key must be a string"),
+        "{e}"
+    );
+
+    // The command line prints the same and fails.
+    let out = cli()
+        .arg("view")
+        .arg(tmp.0.join("no-geometry"))
+        .output()
+        .unwrap();
+    assert!(!out.status.success());
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        stderr.contains("error: ") && stderr.contains("geometry.json is missing"),
+        "{stderr}"
+    );
+    let out = cli()
+        .args(["view", "--max-mib", "0"])
+        .arg(&run)
+        .output()
+        .unwrap();
+    assert!(!out.status.success());
+    assert!(String::from_utf8_lossy(&out.stderr).contains("--max-mib"));
+}
+
+/// Why the browser check cannot run here, if it cannot.
+fn browser_missing(check: &Path) -> Option<String> {
+    let chromium = std::env::var_os("CHROMIUM")
+        .map(PathBuf::from)
+        .unwrap_or_else(|| PathBuf::from("/usr/bin/chromium"));
+    if !chromium.is_file() {
+        return Some(format!(
+            "no Chromium at {} (apt-get install chromium, or set CHROMIUM)",
+            chromium.display()
+        ));
+    }
+    if Command::new("node").arg("--version").output().is_err() {
+        return Some("no node on PATH".to_string());
+    }
+    let playwright = check.join("node_modules/playwright-core");
+    if !playwright.is_dir() {
+        return Some(format!(
+            "no {} (npm ci --prefix {})",
+            playwright.display(),
+            check.display()
+        ));
+    }
+    None
+}
+
+#[test]
+fn chromium_draws_the_rods_where_the_trajectory_says() {
+    let check = Path::new(env!("CARGO_MANIFEST_DIR")).join("viewer");
+    if let Some(reason) = browser_missing(&check) {
+        if std::env::var_os("RAPIER_RODS_REQUIRE_BROWSER").is_some() {
+            panic!(
+                "RAPIER_RODS_REQUIRE_BROWSER is set, but the browser check cannot run: {reason}"
+            );
+        }
+        eprintln!("skipped the browser check of the viewer: {reason}");
+        return;
+    }
+    let tmp = TempDir::new("browser");
+    // Long enough for the sliders to move off their starting places by more than a diameter.
+    let run = run_chute(&tmp.0, 0.1);
+    viewer::view(&run, &ViewerOptions::default()).unwrap();
+    let out = Command::new("node")
+        .arg(check.join("check_viewer.mjs"))
+        .arg(&run)
+        .current_dir(&check)
+        .output()
+        .unwrap();
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    println!("{stdout}");
+    assert!(
+        out.status.success(),
+        "{stdout}\n{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+}
