@@ -15,7 +15,7 @@ const TITLE_MARKER: &str = "@@TITLE@@";
 const DATA_MARKER: &str = "@@DATA@@";
 const SCRIPT_MARKER: &str = "@@SCRIPT@@";
 
-/// The whole page for a data block (`json`, as [`super::data::encode`] makes it).
+/// The whole page for a data block (`json`, the JSON text of `data::encode`).
 pub fn page(title: &str, json: &str) -> String {
     let script = format!("{}\n{}", escape_script(THREE_JS), escape_script(VIEWER_JS));
     let data = escape_json(json);
