@@ -119,7 +119,9 @@ class Viewer {
   }
 
   addLights() {
-    this.scene.add(new T.HemisphereLight(0xf4f6ff, 0x3a3d44, 1.5));
+    const sky = new T.HemisphereLight(0xf4f6ff, 0x3a3d44, 1.5);
+    sky.position.copy(this.up); // the sky's colour comes from up, against gravity
+    this.scene.add(sky);
     // A key light from above and to the side, and a weaker one riding with the camera so that
     // the faces turned towards the viewer are never black.
     this.sun = new T.DirectionalLight(0xffffff, 1.9);
