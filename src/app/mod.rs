@@ -10,3 +10,4 @@ pub mod region;
 pub mod run;
 pub mod scene;
 pub mod sink;
+pub mod viewer;
