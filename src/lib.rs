@@ -78,7 +78,9 @@ pub use pipeline::{
 pub use rod::{RodBuilder, RodShape};
 pub use timestep::PatternLaw;
 pub use wall::{MeshSides, MeshWall, WallBuilder, WallMesh, WallShape};
-pub use world::{ContactModel, PairLaws, RodWorld, TimeStepReport, STOCK_TIME_STEP};
+pub use world::{
+    ContactModel, PairLaws, RodWorld, TimeStepReport, MAX_TIMED_KINDS, STOCK_TIME_STEP,
+};
 
 /// Everything a rapier app needs to add rods, with rapier's prelude.
 pub mod prelude {

@@ -125,6 +125,31 @@ pub fn feature_tree(geometry: &WallGeometry) -> Option<Bvh> {
     Some(Bvh::from_leaves(BvhBuildStrategy::Binned, &leaves))
 }
 
+/// Every pair `i < j` of `axes` whose axis segments are closer than `r_i + r_j + gap` (m),
+/// sorted, in O(N log N) from a [`Bvh`] of the axis boxes: for start-up checks (overlaps of a
+/// scene's rods) that must not compare all pairs.
+pub fn rod_pairs_within(axes: &[RodAxis], gap: f64) -> Vec<(usize, usize)> {
+    let leaves: Vec<Aabb> = axes
+        .iter()
+        .map(|a| segment_aabb(a, a.radius + 0.5 * gap))
+        .collect();
+    let tree = Bvh::from_leaves(BvhBuildStrategy::Binned, &leaves);
+    let mut workspace = BvhWorkspace::default();
+    let mut pairs = Vec::new();
+    tree.traverse_bvtt_single_tree::<false>(&mut workspace, &mut |a, b| {
+        let (i, j) = (a.min(b) as usize, a.max(b) as usize);
+        let (p, q) = (&axes[i], &axes[j]);
+        let (s, t) = closest_axis_parameters(p, q);
+        let reach = p.radius + q.radius + gap;
+        if i != j && (p.point(s) - q.point(t)).length_squared() < reach * reach {
+            pairs.push((i, j));
+        }
+    });
+    pairs.sort_unstable();
+    pairs.dedup();
+    pairs
+}
+
 impl NeighborList {
     /// An empty list with skin `skin` (m), to be built at the first step.
     pub fn new(skin: f64) -> Self {

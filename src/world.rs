@@ -59,6 +59,10 @@ pub enum ContactModel {
 /// substeps, at a length unit of one rod diameter.
 pub const STOCK_TIME_STEP: f64 = 1.0 / 60.0;
 
+/// Above this many distinct kinds of rod (shape, material, fixed), the step is judged on the
+/// corners of each material's (radius, length) range (see [`RodWorld::time_step_report`]).
+pub const MAX_TIMED_KINDS: usize = 64;
+
 /// A rapier world with rods, walls and the DEM.
 pub struct RodWorld {
     /// Rapier's state: bodies, colliders, broad and narrow phase, integration parameters.
@@ -145,26 +149,61 @@ impl RodWorld {
         self.dem.walls().collect()
     }
 
-    /// The laws between every pair of body kinds present, and the step they call for.
-    pub fn time_step_report(&self) -> TimeStepReport {
-        // Kinds of rod (shape, material, fixed) and how many of each.
-        let mut kinds: Vec<(RodShape, MaterialId, bool)> = Vec::new();
-        let mut counts: Vec<usize> = Vec::new();
+    /// The kinds of rod (shape, material, fixed) the step is judged on, and how many rods of
+    /// each. Up to [`MAX_TIMED_KINDS`] distinct kinds are taken as they are. A polydisperse
+    /// set with more (radii or lengths drawn from a range) is represented, per material and
+    /// fixedness, by the four corners of its (radius, length) box: every contact time of
+    /// [`pattern_laws`] is a product of powers of the masses, radii and lengths, each
+    /// monotonic in r and in L, so its extremes over the box are at corners, and timing the
+    /// corners against each other bounds every pair without visiting all pairs of kinds.
+    fn rod_kinds(&self) -> (Vec<(RodShape, MaterialId, bool)>, Vec<usize>) {
+        type Key = (u64, u64, MaterialId, bool);
+        let mut exact: std::collections::BTreeMap<Key, usize> = Default::default();
         for (h, shape, mat) in self.dem.present_rods() {
             let fixed = self
                 .physics
                 .bodies
                 .get(h.body)
                 .is_none_or(|b| !b.is_dynamic());
-            let kind = (shape, mat, fixed);
-            match kinds.iter().position(|k| *k == kind) {
-                Some(i) => counts[i] += 1,
-                None => {
-                    kinds.push(kind);
-                    counts.push(1);
-                }
+            let key = (shape.radius.to_bits(), shape.length.to_bits(), mat, fixed);
+            *exact.entry(key).or_default() += 1;
+        }
+        let kind = |&(r, l, m, f): &Key| {
+            let shape = RodShape {
+                radius: f64::from_bits(r),
+                length: f64::from_bits(l),
+            };
+            (shape, m, f)
+        };
+        if exact.len() <= MAX_TIMED_KINDS {
+            return exact.iter().map(|(k, n)| (kind(k), *n)).unzip();
+        }
+        // (material, fixed) -> (r min, r max, L min, L max, count)
+        let mut boxes: std::collections::BTreeMap<(MaterialId, bool), [f64; 4]> =
+            Default::default();
+        let mut totals: std::collections::BTreeMap<(MaterialId, bool), usize> = Default::default();
+        for (&(r, l, m, f), n) in &exact {
+            let (r, l) = (f64::from_bits(r), f64::from_bits(l));
+            let b = boxes
+                .entry((m, f))
+                .or_insert([f64::INFINITY, 0.0, f64::INFINITY, 0.0]);
+            *b = [b[0].min(r), b[1].max(r), b[2].min(l), b[3].max(l)];
+            *totals.entry((m, f)).or_default() += n;
+        }
+        let mut out = (Vec::new(), Vec::new());
+        for ((m, f), [r0, r1, l0, l1]) in boxes {
+            for (radius, length) in [(r0, l0), (r0, l1), (r1, l0), (r1, l1)] {
+                out.0.push((RodShape { radius, length }, m, f));
+                // a corner meets itself when its group has two rods or more
+                out.1.push(totals[&(m, f)]);
             }
         }
+        out
+    }
+
+    /// The laws between every pair of body kinds present, and the step they call for.
+    pub fn time_step_report(&self) -> TimeStepReport {
+        let (kinds, counts) = self.rod_kinds();
         let mut wall_materials: Vec<MaterialId> = self.dem.walls().map(|w| w.1).collect();
         wall_materials.sort();
         wall_materials.dedup();

@@ -183,3 +183,40 @@ fn a_bed_misses_no_contact() {
     let (_, most) = check(w, 2000);
     assert!(most >= 60, "{most} contacts");
 }
+
+/// The start-up pair search (a tree, no all-pairs loop) finds exactly the pairs an all-pairs
+/// search finds, on a dense random cloud of rods of mixed sizes and at three gaps.
+#[test]
+fn the_start_up_pair_search_matches_all_pairs() {
+    use rapier_rods::neighbors::rod_pairs_within;
+    let mut rng = Rng(0x9e37_79b9_7f4a_7c15);
+    let axes: Vec<RodAxis> = (0..1500)
+        .map(|_| RodAxis {
+            center: rng.vector() * 0.02,
+            axis: rng.vector().normalize(),
+            half_length: LEN * (0.1 + rng.next()),
+            radius: RAD * (0.2 + rng.next()),
+        })
+        .collect();
+    for gap in [0.0, 1e-4, 2e-3] {
+        let mut expected = Vec::new();
+        for i in 0..axes.len() {
+            for j in i + 1..axes.len() {
+                let (a, b) = (&axes[i], &axes[j]);
+                let (s, t) = closest_axis_parameters(a, b);
+                let reach = a.radius + b.radius + gap;
+                if (a.point(s) - b.point(t)).length() < reach {
+                    expected.push((i, j));
+                }
+            }
+        }
+        let found = rod_pairs_within(&axes, gap);
+        println!("gap {gap:e}: {} pairs", expected.len());
+        assert!(
+            expected.len() > 100,
+            "too sparse to test: {}",
+            expected.len()
+        );
+        assert_eq!(found, expected, "gap {gap}");
+    }
+}

@@ -1078,18 +1078,19 @@ impl Scene {
                     ));
                 }
             }
-            for (j, b) in axes.iter().enumerate().skip(i + 1) {
-                if let Some(c) = rod_rod_contact(a, b, Junctions::Paper, 0.0) {
-                    if c.overlap > INITIAL_OVERLAP_TOLERANCE {
-                        return Err(DemError::invalid(
-                            format!("rods[{j}].position"),
-                            fmt_vec(self.rods[j].position),
-                            &format!(
-                                "rods[{i}] and rods[{j}] interpenetrate by {} {tolerance}",
-                                depth(c.overlap)
-                            ),
-                        ));
-                    }
+        }
+        // pairs that can overlap, from a tree of the axes (no all-pairs loop)
+        for (i, j) in crate::neighbors::rod_pairs_within(&axes, 0.0) {
+            if let Some(c) = rod_rod_contact(&axes[i], &axes[j], Junctions::Paper, 0.0) {
+                if c.overlap > INITIAL_OVERLAP_TOLERANCE {
+                    return Err(DemError::invalid(
+                        format!("rods[{j}].position"),
+                        fmt_vec(self.rods[j].position),
+                        &format!(
+                            "rods[{i}] and rods[{j}] interpenetrate by {} {tolerance}",
+                            depth(c.overlap)
+                        ),
+                    ));
                 }
             }
         }
