@@ -669,8 +669,9 @@ fn shipped_scenes_load_validate_and_build() {
 /// The example of the module documentation parses and builds.
 #[test]
 fn module_doc_example_builds() {
-    let src = std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("src/app/scene.rs"))
-        .unwrap();
+    let src =
+        std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("src/app/scene.rs"))
+            .unwrap();
     let json: String = src
         .lines()
         .skip_while(|l| l.trim() != "//! ```json")

@@ -5,3 +5,4 @@
 pub mod output;
 pub mod run;
 pub mod scene;
+pub mod sweep;

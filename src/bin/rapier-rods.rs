@@ -1,8 +1,10 @@
-//! The rapier-rods command line: run a scene, compare scenes and contact laws, print the laws.
+//! The rapier-rods command line: run a scene, compare scenes and contact laws, print the laws,
+//! run sweeps (ensembles of variants of a scene) and calibrate parameters against measurements.
 
 use clap::{Parser, Subcommand, ValueEnum};
 use rapier_rods::app::run::{run_scene, write_comparison, LabelledRun, RunOptions};
 use rapier_rods::app::scene::Scene;
+use rapier_rods::app::sweep::{self, runner, Mode, SweepError, SweepOptions};
 use rapier_rods::{ContactModel, RodWorld, TimeStepReport};
 use serde_json::{json, Map, Value};
 use std::path::{Path, PathBuf};
@@ -65,6 +67,37 @@ enum Command {
         /// Simulated time (s), instead of each scene's duration.
         #[arg(long, allow_negative_numbers = true)]
         duration: Option<f64>,
+    },
+    /// Runs a sweep: expands SWEEP.json into one folder per variant under DIR/variants, runs
+    /// the unfinished ones (each in its own process) and writes DIR/manifest.csv. A rerun skips
+    /// the finished variants. See docs/sweeps.md.
+    Sweep {
+        /// The sweep file (JSON).
+        sweep: PathBuf,
+        /// The sweep folder.
+        #[arg(long)]
+        out: PathBuf,
+        /// Variants run at once (default: the number of cores).
+        #[arg(long, value_parser = clap::value_parser!(u32).range(1..))]
+        jobs: Option<u32>,
+        /// Run the variants that failed before again (by default they stay failed).
+        #[arg(long)]
+        retry_failed: bool,
+        /// Only make the folders and DIR/pending.txt (the variant folders to run), run nothing.
+        #[arg(long, conflicts_with = "collect")]
+        prepare: bool,
+        /// Only build the manifest from the folders, run nothing.
+        #[arg(long)]
+        collect: bool,
+        /// No line per variant.
+        #[arg(long)]
+        quiet: bool,
+    },
+    /// Runs one prepared variant of a sweep (a folder DIR/variants/ID) and writes its
+    /// completion marker: what a HyperQueue task runs.
+    Variant {
+        /// The variant's folder.
+        dir: PathBuf,
     },
     /// Prints each applicable pattern's law, stiffness, damping and contact duration for every
     /// pair of materials that can touch in the scene, and the time step chosen.
@@ -177,6 +210,60 @@ fn execute(command: Command) -> Result<(), Box<dyn std::error::Error>> {
             }
             for p in write_comparison(&out, &runs)? {
                 println!("{}", p.display());
+            }
+        }
+        Command::Sweep {
+            sweep: file,
+            out,
+            jobs,
+            retry_failed,
+            prepare,
+            collect,
+            quiet,
+        } => {
+            let mode = match (prepare, collect) {
+                (true, _) => Mode::Prepare,
+                (_, true) => Mode::Collect,
+                _ => Mode::Run,
+            };
+            let options = SweepOptions {
+                mode,
+                jobs: jobs.map_or_else(runner::default_jobs, |j| j as usize),
+                retry_failed,
+                progress: !quiet,
+            };
+            let report = sweep::sweep(&file, &out, options)?;
+            match mode {
+                Mode::Prepare => println!(
+                    "{} variants in {}; {} to run, listed in {}",
+                    report.total,
+                    out.display(),
+                    report.to_run.len(),
+                    out.join(sweep::folder::PENDING).display()
+                ),
+                Mode::Collect | Mode::Run => println!(
+                    "{} variants, {} run now, {} finished earlier; {}",
+                    report.total,
+                    if mode == Mode::Run {
+                        report.to_run.len()
+                    } else {
+                        0
+                    },
+                    report.total - report.to_run.len(),
+                    out.join(sweep::manifest::MANIFEST).display()
+                ),
+            }
+        }
+        Command::Variant { dir } => {
+            let status = runner::run_variant(&dir)?;
+            match status.error {
+                None => println!("{}: done in {:.2} s", dir.display(), status.wall_time_s),
+                Some(e) => {
+                    return Err(Box::new(SweepError::Folder {
+                        path: dir,
+                        message: format!("the run failed: {e}"),
+                    }))
+                }
             }
         }
         Command::Laws { scene, json } => {
