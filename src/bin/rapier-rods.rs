@@ -99,6 +99,22 @@ enum Command {
         /// The variant's folder.
         dir: PathBuf,
     },
+    /// Fits scene parameters (e.g. friction and restitution of chosen pairs) within bounds to a
+    /// measured CSV of rod positions over time, by least squares over ensembles of runs; writes
+    /// the fitted values, their uncertainty and plots. See docs/sweeps.md.
+    Calibrate {
+        /// The calibration file (JSON).
+        calibration: PathBuf,
+        /// Output folder (default: out/<calibration file name>).
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Runs at once (default: the number of cores).
+        #[arg(long, value_parser = clap::value_parser!(u32).range(1..))]
+        jobs: Option<u32>,
+        /// No progress lines.
+        #[arg(long)]
+        quiet: bool,
+    },
     /// Prints each applicable pattern's law, stiffness, damping and contact duration for every
     /// pair of materials that can touch in the scene, and the time step chosen.
     Laws {
@@ -265,6 +281,37 @@ fn execute(command: Command) -> Result<(), Box<dyn std::error::Error>> {
                     }))
                 }
             }
+        }
+        Command::Calibrate {
+            calibration,
+            out,
+            jobs,
+            quiet,
+        } => {
+            let out = out.unwrap_or_else(|| PathBuf::from(format!("out/{}", stem(&calibration))));
+            let jobs = jobs.map_or_else(runner::default_jobs, |j| j as usize);
+            let done = rapier_rods::app::calibrate::calibrate(&calibration, &out, jobs, !quiet)?;
+            for (p, (v, s)) in done
+                .calibration
+                .parameters
+                .iter()
+                .zip(done.fit.theta.iter().zip(&done.fit.sigma))
+            {
+                println!("{} = {v} ± {s} (1 sd)", p.name);
+            }
+            println!(
+                "residual sd {:.3e} m over {} observations; {} runs, {} iterations{}; files in {}",
+                done.fit.residual_sd,
+                done.fit.observations,
+                done.runs,
+                done.fit.iterations,
+                if done.fit.converged {
+                    ""
+                } else {
+                    " (iteration limit reached)"
+                },
+                out.display()
+            );
         }
         Command::Laws { scene, json } => {
             let s = Scene::load(&scene)?;

@@ -388,9 +388,14 @@ fn pointers(field: &str, v: &Value) -> Result<Vec<Target>, SweepError> {
     }
 }
 
-/// Reads a base scene's JSON; it must at least parse as a scene (values are checked per
-/// variant, after the sweep's changes).
-fn read_base(field: &str, dir: &Path, file: &str, label: String) -> Result<BaseScene, SweepError> {
+/// Reads a base scene's JSON (`file` relative to `dir`, `field` naming it in errors); it must
+/// at least parse as a scene (values are checked per variant, after the sweep's changes).
+pub fn read_base(
+    field: &str,
+    dir: &Path,
+    file: &str,
+    label: String,
+) -> Result<BaseScene, SweepError> {
     let path = dir.join(file);
     let json: Value = read_json(&path).map_err(|e| invalid(field, format!("= \"{file}\": {e}")))?;
     let scene: Result<Scene, _> = serde_path_to_error::deserialize(&json);

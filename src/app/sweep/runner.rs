@@ -13,12 +13,18 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::Mutex;
 use std::time::{Instant, SystemTime, UNIX_EPOCH};
 
-/// The program that runs a variant: this binary (`std::env::current_exe`), unless
-/// `RAPIER_RODS_BIN` names another (tests and tools that run the library's code from a
-/// different executable).
+/// The program that runs a variant: `RAPIER_RODS_BIN` if set (tools and tests that drive the
+/// library from another executable), else this very executable. On Linux that is
+/// `/proc/self/exe`, which names the running binary even after a rebuild has replaced the file
+/// (`current_exe` then gives a path ending in " (deleted)"), so that every variant of a sweep
+/// runs the code the sweep started with.
 pub fn program() -> Result<PathBuf, SweepError> {
     if let Some(p) = std::env::var_os("RAPIER_RODS_BIN") {
         return Ok(PathBuf::from(p));
+    }
+    let own = Path::new("/proc/self/exe");
+    if cfg!(target_os = "linux") && own.exists() {
+        return Ok(own.to_path_buf());
     }
     std::env::current_exe().map_err(|source| SweepError::Io {
         path: PathBuf::from("(this executable)"),
