@@ -160,7 +160,7 @@ impl<'a> Evaluator<'a> {
     /// Residuals of a finished run.
     fn residuals(&self, run: &Path) -> Result<Vec<f64>, String> {
         let t = &self.calibration.trajectory;
-        let columns = vec![t.x.clone(), t.y.clone(), t.z.clone()];
+        let columns = [t.x.clone(), t.y.clone(), t.z.clone()];
         let used: Vec<String> = (0..3)
             .filter(|a| self.observations.iter().any(|o| o.axis == *a))
             .map(|a| columns[a].clone())

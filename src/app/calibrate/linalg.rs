@@ -54,14 +54,13 @@ pub fn solve(l: &[Vec<f64>], b: &[f64]) -> Vec<f64> {
 /// The inverse of `A` given its Cholesky factor.
 pub fn inverse(l: &[Vec<f64>]) -> Vec<Vec<f64>> {
     let n = l.len();
-    let mut inv = vec![vec![0.0; n]; n];
-    for j in 0..n {
-        let e: Vec<f64> = (0..n).map(|i| if i == j { 1.0 } else { 0.0 }).collect();
-        for (i, x) in solve(l, &e).into_iter().enumerate() {
-            inv[i][j] = x;
-        }
-    }
-    inv
+    // Column j of the inverse solves A x = e_j; A⁻¹ is symmetric, so it is row j too.
+    (0..n)
+        .map(|j| {
+            let e: Vec<f64> = (0..n).map(|i| if i == j { 1.0 } else { 0.0 }).collect();
+            solve(l, &e)
+        })
+        .collect()
 }
 
 #[cfg(test)]

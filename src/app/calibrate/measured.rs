@@ -71,7 +71,7 @@ pub fn read(path: &Path) -> Result<Vec<Observation>, SweepError> {
         };
         let t = cell(time)?;
         let r = cell(rod)?;
-        if !(t >= 0.0) {
+        if t < 0.0 {
             return Err(bad(path, format!("line {row}: time = {t}: must be >= 0")));
         }
         if !(r >= 0.0 && r.fract() == 0.0) {

@@ -10,16 +10,23 @@ use rand_chacha::ChaCha8Rng;
 /// `points` equal strata holds exactly one point, placed uniformly within it.
 pub fn latin_hypercube(points: usize, dims: usize, seed: u64) -> Vec<Vec<f64>> {
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
-    let mut out = vec![vec![0.0; dims]; points];
-    for d in 0..dims {
-        let mut strata: Vec<usize> = (0..points).collect();
-        strata.shuffle(&mut rng);
-        for (p, s) in strata.into_iter().enumerate() {
-            let u: f64 = rng.random();
-            out[p][d] = (s as f64 + u) / points as f64;
-        }
-    }
-    out
+    // Dimension by dimension (the order of the draws is part of what a seed means).
+    let columns: Vec<Vec<f64>> = (0..dims)
+        .map(|_| {
+            let mut strata: Vec<usize> = (0..points).collect();
+            strata.shuffle(&mut rng);
+            strata
+                .into_iter()
+                .map(|s| {
+                    let u: f64 = rng.random();
+                    (s as f64 + u) / points as f64
+                })
+                .collect()
+        })
+        .collect();
+    (0..points)
+        .map(|p| columns.iter().map(|c| c[p]).collect())
+        .collect()
 }
 
 /// The first `points` Owen-scrambled Sobol points in `[0, 1)^dims` (at most 65536 points and
