@@ -6,8 +6,9 @@
 //! - `x_by_arrangement.png`: x(t) of each free rod in every variant, coloured by arrangement
 //!   (brass solid, acrylic dashed): the width of a colour's bundle is the spread over the
 //!   material and (μ, e), the distance between colours the spread over the arrangements;
-//! - `spread_over_time.png`: for each free rod, the standard deviation of x(t) along each axis
-//!   of the design (arrangement, material, (μ, e) sample point), the others held fixed;
+//! - `spread_of_x.png`, `spread_of_travel.png`: for each free rod, the standard deviation of
+//!   x(t), and of the distance travelled x(t) - x(0), along each axis of the design
+//!   (arrangement, material, (μ, e) sample point), the others held fixed;
 //! - `results.md`: the same numbers as a table, with the ratio arrangement / (μ, e).
 //!
 //! Run it as:
@@ -103,56 +104,88 @@ fn run() -> Result<(), Box<dyn std::error::Error>> {
         &panels,
     )?;
 
-    // Spread along each axis at each time.
+    // Spread along each axis at each time, of x and of the distance travelled x - x(0) (the
+    // arrangements start the rods at different x, which alone spreads x over them).
+    let travelled = {
+        let mut c = collected.clone();
+        let index = |name: &str| plan.def.metrics.iter().position(|m| m.name == name);
+        for row in &mut c.rows {
+            let original = row.metrics.clone();
+            for (k, m) in plan.def.metrics.iter().enumerate() {
+                let Some((rod, _)) = m.name.strip_prefix('x').and_then(|r| r.split_once('@'))
+                else {
+                    continue;
+                };
+                let start = index(&format!("x{rod}@0")).and_then(|j| original[j]);
+                row.metrics[k] = original[k].zip(start).map(|(x, x0)| x - x0);
+            }
+        }
+        c
+    };
     let spreads = spread::spread(&plan, &collected);
-    let groups = &plan.groups;
+    let spreads_travelled = spread::spread(&plan, &travelled);
     let times = [0.1, 0.2, 0.3, 0.4, 0.5];
-    let mut panels = Vec::new();
     let mut table = String::from(
-        "| rod | t (s) | sd over arrangement (mm) | sd over material (mm) | sd over (μ, e) (mm) | arrangement / (μ, e) |\n|---|---:|---:|---:|---:|---:|\n",
+        "| rod | t (s) | x: sd over arrangement | x: sd over material | x: sd over (μ, e) | x - x(0): sd over arrangement | x - x(0): sd over material | x - x(0): sd over (μ, e) | x - x(0): arrangement / (μ, e) |\n|---|---:|---:|---:|---:|---:|---:|---:|---:|\n",
     );
     let mut ratios = Vec::new();
+    let mut panel_sets = [Vec::new(), Vec::new()];
     for rod in 0..FREE_RODS {
-        let mut lines: Vec<Series> = groups
-            .iter()
-            .enumerate()
-            .map(|(g, name)| Series {
-                label: format!("sd over {}", if name == "sample" { "(μ, e)" } else { name }),
-                points: Vec::new(),
-                color: palette(g),
-                dashed: false,
-            })
-            .collect();
-        for t in times {
-            let name = format!("x{rod}@{t}");
-            let s = spreads
+        let mut rows_of_table = vec![String::new(); times.len()];
+        for (which, sp) in [&spreads, &spreads_travelled].into_iter().enumerate() {
+            let mut lines: Vec<Series> = plan
+                .groups
                 .iter()
-                .find(|s| s.metric == name)
-                .ok_or(format!("no metric {name}"))?;
-            let sd: Vec<f64> = s
-                .by_axis
-                .iter()
-                .map(|a| a.map_or(f64::NAN, |(v, _)| v * 1e3))
+                .enumerate()
+                .map(|(g, name)| Series {
+                    label: format!("sd over {}", if name == "sample" { "(μ, e)" } else { name }),
+                    points: Vec::new(),
+                    color: palette(g),
+                    dashed: false,
+                })
                 .collect();
-            for (g, line) in lines.iter_mut().enumerate() {
-                line.points.push((t, sd[g]));
+            for (i, t) in times.iter().enumerate() {
+                let name = format!("x{rod}@{t}");
+                let s = sp
+                    .iter()
+                    .find(|s| s.metric == name)
+                    .ok_or(format!("no metric {name}"))?;
+                let sd: Vec<f64> = s
+                    .by_axis
+                    .iter()
+                    .map(|a| a.map_or(f64::NAN, |(v, _)| v * 1e3))
+                    .collect();
+                for (g, line) in lines.iter_mut().enumerate() {
+                    line.points.push((*t, sd[g]));
+                }
+                rows_of_table[i]
+                    .push_str(&format!(" {:.1} | {:.2} | {:.1} |", sd[0], sd[1], sd[2]));
+                if which == 1 {
+                    ratios.push(sd[0] / sd[2]);
+                    rows_of_table[i].push_str(&format!(" {:.1} |", sd[0] / sd[2]));
+                }
             }
-            let ratio = sd[0] / sd[2];
-            ratios.push(ratio);
-            table.push_str(&format!(
-                "| {rod} | {t} | {:.1} | {:.1} | {:.1} | {:.1} |\n",
-                sd[0], sd[1], sd[2], ratio
-            ));
+            panel_sets[which].push((format!("rod {rod}"), lines));
         }
-        panels.push((format!("rod {rod}"), lines));
+        for (t, cells) in times.iter().zip(rows_of_table) {
+            table.push_str(&format!("| {rod} | {t} |{cells}\n"));
+        }
     }
-    plot_panels(
-        &out.join("spread_over_time.png"),
-        "spread of x(t) along each axis of the design, the others held fixed",
-        "time t (s)",
-        "standard deviation of x (mm)",
-        &panels,
-    )?;
+    for (which, (file, what)) in [
+        ("spread_of_x.png", "x"),
+        ("spread_of_travel.png", "x - x(0)"),
+    ]
+    .iter()
+    .enumerate()
+    {
+        plot_panels(
+            &out.join(file),
+            &format!("spread of {what} along each axis of the design, the other axes held fixed"),
+            "time t (s)",
+            &format!("standard deviation of {what} (mm)"),
+            &panel_sets[which],
+        )?;
+    }
     let later: Vec<f64> = ratios
         .chunks(times.len())
         .flat_map(|c| c[2..].to_vec())
@@ -168,10 +201,11 @@ fn run() -> Result<(), Box<dyn std::error::Error>> {
          acrylic x {n} Latin-hypercube points of (μ, e) in [0.2, 0.4] x [0.4, 0.8], μ and e set on \
          every pair (rod-chute and rod-rod), 0.5 s of the chute each (the paper's 0.6 s shortened: \
          every rod has reached the gate by then), {v} runs ({total:.0} s of run time).\n\n\
-         Standard deviation of each free rod's x along each axis of the design, the other two held \
-         fixed (root mean square over their combinations; `spread.md` has every metric):\n\n{table}\n\
-         From t = 0.3 s on (after the first impacts), the arrangement moves x more than (μ, e) in \
-         {above} of {m} rod-times.\n",
+         Standard deviation (mm) of each free rod's x, and of the distance it has travelled \
+         x - x(0), along each axis of the design, the other two held fixed (root mean square over \
+         their combinations; `spread.md` has every metric, in m):\n\n{table}\n\
+         From t = 0.3 s on (after the first impacts), the arrangement moves the distance travelled \
+         more than (μ, e) do in {above} of {m} rod-times.\n",
         n = plan.variants.len() / 6,
         v = plan.variants.len(),
         m = later.len(),

@@ -377,6 +377,23 @@ fn bad_sweep_files_name_the_field_and_run_nothing() {
         serde_json::json!({ "base": "no/such/scene.json" }),
         &["base", "no/such/scene.json"],
     );
+    // --collect needs a sweep folder; it does not make one.
+    let plain = dir.join("plain.json");
+    std::fs::write(&plain, serde_json::json!({ "base": base }).to_string()).unwrap();
+    let nowhere = dir.join("nowhere");
+    let o = run(&[
+        "sweep",
+        plain.to_str().unwrap(),
+        "--out",
+        nowhere.to_str().unwrap(),
+        "--collect",
+    ]);
+    assert!(
+        !o.status.success() && text(&o.stderr).contains("holds no sweep"),
+        "{}",
+        text(&o.stderr)
+    );
+    assert!(!nowhere.exists());
     let o = run(&[
         "sweep",
         dir.join("pointer.json").to_str().unwrap(),

@@ -5,7 +5,7 @@
 //! `rapier-rods calibrate CALIBRATION.json --out DIR`; the file is documented in
 //! `docs/sweeps.md`.
 //!
-//! [`file`] (the calibration file), [`measured`] (the measurement CSV), [`evaluate`] (batches
+//! [`file`](mod@file) (the calibration file), [`measured`] (the measurement CSV), [`evaluate`] (batches
 //! of runs), [`fit`] (the ensemble Gauss-Newton fit and its covariance), [`linalg`] (small
 //! dense solves), [`report`] and [`plots`] (what is written), [`synthetic`] (noisy synthetic
 //! measurements for checking a calibration).

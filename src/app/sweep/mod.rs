@@ -4,11 +4,11 @@
 //! per variant, runs them (each in its own process, locally or as HyperQueue tasks) and
 //! collects a manifest. The format and the commands are documented in `docs/sweeps.md`.
 //!
-//! One concern per file: [`pointer`] (JSON pointers with `*`), [`file`] (the sweep file and its
-//! checks), [`sample`] (Latin hypercube, Sobol), [`plan`] (expansion and validation of every
-//! variant), [`folder`] (the folder layout and completion markers), [`runner`] (running
-//! variants), [`manifest`] (collecting), [`metrics`] (summary and trajectory measures),
-//! [`spread`] (which axis moves a metric most).
+//! One concern per file: [`pointer`](mod@pointer) (JSON pointers with `*`),
+//! [`file`](mod@file) (the sweep file and its checks), [`sample`] (Latin hypercube, Sobol),
+//! [`plan`] (expansion and validation of every variant), [`folder`] (the folder layout and
+//! completion markers), [`runner`] (running variants), [`manifest`] (collecting), [`metrics`]
+//! (summary and trajectory measures), [`spread`] (which axis moves a metric most).
 
 pub mod file;
 pub mod folder;
@@ -154,6 +154,13 @@ pub fn collect_into(plan: &Plan, dir: &Path) -> Result<Collected, SweepError> {
 
 /// Runs a prepared plan's unfinished variants locally and collects.
 pub fn run_plan(plan: &Plan, dir: &Path, options: SweepOptions) -> Result<SweepReport, SweepError> {
+    if options.mode == Mode::Collect && !dir.join(folder::VARIANTS).is_dir() {
+        return Err(SweepError::Folder {
+            path: dir.to_path_buf(),
+            message: "holds no sweep (no variants/ folder): run the sweep, or --prepare, first"
+                .to_string(),
+        });
+    }
     let to_run = folder::prepare(plan, dir, options.retry_failed)?;
     let total = plan.variants.len();
     if options.mode == Mode::Prepare {

@@ -145,6 +145,22 @@ fn level_combinations(def: &SweepDef, level_factors: &[usize]) -> Vec<Vec<usize>
     combos
 }
 
+/// `f` of every item, on as many threads as there are cores, in item order.
+fn in_parallel<T: Sync, R: Send>(items: &[T], f: impl Fn(&T) -> R + Sync) -> Vec<R> {
+    let threads = std::thread::available_parallelism().map_or(1, |n| n.get());
+    let chunk = items.len().div_ceil(threads).max(1);
+    std::thread::scope(|s| {
+        let handles: Vec<_> = items
+            .chunks(chunk)
+            .map(|part| s.spawn(|| part.iter().map(&f).collect::<Vec<R>>()))
+            .collect();
+        handles
+            .into_iter()
+            .flat_map(|h| h.join().unwrap_or_else(|p| std::panic::resume_unwind(p)))
+            .collect()
+    })
+}
+
 impl Plan {
     /// Expands and checks every variant. An error names the variant, its parameters and the
     /// field or value the scene refuses; nothing is written.
@@ -180,6 +196,7 @@ impl Plan {
         let combos = level_combinations(&def, &level_factors);
         let total = combos.len() * points.len() * reps;
         let mut variants = Vec::with_capacity(total);
+        let (mut scenes, mut described) = (Vec::with_capacity(total), Vec::with_capacity(total));
         for combo in &combos {
             for (p, point) in points.iter().enumerate() {
                 for rep in 0..reps {
@@ -278,12 +295,11 @@ impl Plan {
                         }
                     }
                     let scene = parse_scene(&doc).map_err(&fail)?;
-                    scene
-                        .validate()
-                        .map_err(|e| fail(format!("the scene is invalid: {e}")))?;
                     for m in &def.metrics {
                         m.check(&scene).map_err(&fail)?;
                     }
+                    described.push(describe());
+                    scenes.push(scene);
                     variants.push(Variant {
                         id,
                         params,
@@ -292,6 +308,20 @@ impl Plan {
                     });
                 }
             }
+        }
+        // Checking a scene builds its world (the time step depends on the bodies): the costly
+        // part, done on every core. The first refusal in id order is reported.
+        let checks = in_parallel(&scenes, |scene| scene.validate().err());
+        if let Some((k, e)) = checks
+            .into_iter()
+            .enumerate()
+            .find_map(|(k, e)| e.map(|e| (k, e)))
+        {
+            return Err(SweepError::Variant {
+                id: variants[k].id.clone(),
+                params: described[k].clone(),
+                message: format!("the scene is invalid: {e}"),
+            });
         }
         Ok(Plan {
             def,
