@@ -128,7 +128,7 @@ fn run() -> Result<(), Box<dyn std::error::Error>> {
     let mut table = String::from(
         "| rod | t (s) | x: sd over arrangement | x: sd over material | x: sd over (μ, e) | x - x(0): sd over arrangement | x - x(0): sd over material | x - x(0): sd over (μ, e) | x - x(0): arrangement / (μ, e) |\n|---|---:|---:|---:|---:|---:|---:|---:|---:|\n",
     );
-    let mut ratios = Vec::new();
+    let (mut ratios, mut over_material) = (Vec::new(), Vec::new());
     let mut panel_sets = [Vec::new(), Vec::new()];
     for rod in 0..FREE_RODS {
         let mut rows_of_table = vec![String::new(); times.len()];
@@ -162,6 +162,7 @@ fn run() -> Result<(), Box<dyn std::error::Error>> {
                     .push_str(&format!(" {:.1} | {:.2} | {:.1} |", sd[0], sd[1], sd[2]));
                 if which == 1 {
                     ratios.push(sd[0] / sd[2]);
+                    over_material.push(sd[0] / sd[1]);
                     rows_of_table[i].push_str(&format!(" {:.1} |", sd[0] / sd[2]));
                 }
             }
@@ -191,6 +192,12 @@ fn run() -> Result<(), Box<dyn std::error::Error>> {
         .flat_map(|c| c[2..].to_vec())
         .collect();
     let above = later.iter().filter(|r| **r > 1.0).count();
+    let later_material: Vec<f64> = over_material
+        .chunks(times.len())
+        .flat_map(|c| c[2..].to_vec())
+        .collect();
+    let above_material = later_material.iter().filter(|r| **r > 1.0).count();
+    let least_material = later_material.iter().copied().fold(f64::INFINITY, f64::min);
     let total: f64 = collected
         .rows
         .iter()
@@ -205,7 +212,9 @@ fn run() -> Result<(), Box<dyn std::error::Error>> {
          x - x(0), along each axis of the design, the other two held fixed (root mean square over \
          their combinations; `spread.md` has every metric, in m):\n\n{table}\n\
          From t = 0.3 s on (after the first impacts), the arrangement moves the distance travelled \
-         more than (μ, e) do in {above} of {m} rod-times.\n",
+         more than the material does in {above_material} of {m} rod-times (by a factor of \
+         {least_material:.1} at least), and more than (μ, e) over their ranges do in {above} of \
+         {m}.\n",
         n = plan.variants.len() / 6,
         v = plan.variants.len(),
         m = later.len(),
