@@ -144,8 +144,15 @@ def main():
                     elapsed, failed = submit(cluster.client(), binary, folders,
                                              args.cpus_per_task, args.time_request)
         else:
-            elapsed, failed = submit(Client(args.server_dir), binary, folders,
-                                     args.cpus_per_task, args.time_request)
+            try:
+                client = Client(args.server_dir)
+            except RuntimeError as e:
+                where = args.server_dir or os.environ.get("HQ_SERVER_DIR") or "~/.hq-server"
+                first = str(e).splitlines()[0] if str(e) else repr(e)
+                fail(f"no HyperQueue server found in {where} ({first}): start one with "
+                     "`hq server start &` (and workers), pass --server-dir, or use --local-cluster")
+            elapsed, failed = submit(client, binary, folders, args.cpus_per_task,
+                                     args.time_request)
     times = task_times(folders)
     report = {
         "tasks": len(folders),
