@@ -1,7 +1,7 @@
 //! `rapier-rods sweep` end to end: a sweep of six short variants gives the same manifest,
 //! byte for byte, run locally and through a HyperQueue cluster; a sweep killed after its first
-//! variant resumes with only the unfinished ones; bad sweep files are refused, naming the
-//! field and value, before anything is made or run.
+//! variant resumes with only the unfinished ones; a crashing variant is recorded and the others
+//! run; bad sweep files are refused, naming the field and value, before anything is made or run.
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output, Stdio};
@@ -394,6 +394,13 @@ fn bad_sweep_files_name_the_field_and_run_nothing() {
         text(&o.stderr)
     );
     assert!(!nowhere.exists());
+    let o = run(&["variant", dir.join("no-such-variant").to_str().unwrap()]);
+    assert!(!o.status.success());
+    let err = text(&o.stderr);
+    assert!(
+        err.contains("no-such-variant") && err.contains("variant.json"),
+        "{err}"
+    );
     let o = run(&[
         "sweep",
         dir.join("pointer.json").to_str().unwrap(),
@@ -404,5 +411,83 @@ fn bad_sweep_files_name_the_field_and_run_nothing() {
     ]);
     assert!(!o.status.success());
     assert!(text(&o.stderr).contains("--jobs"), "{}", text(&o.stderr));
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// A variant whose run crashes is recorded as failed with its error, the others run, the
+/// command says so and exits non-zero; a rerun keeps it failed unless `--retry-failed`.
+#[cfg(unix)]
+#[test]
+fn a_crashing_variant_is_recorded_and_retried_on_request() {
+    use std::os::unix::fs::PermissionsExt;
+    let dir = scratch("crash");
+    let sweep = dir.join("three.json");
+    let file = serde_json::json!({
+        "base": root().join("sweeps/calibration/slide_bounce.json"),
+        "set": [{ "pointer": "/duration", "value": 0.05 }],
+        "factors": [{ "name": "mu", "pointer": "/pairs/soft-board/friction", "values": [0.21, 0.31, 0.41] }],
+        "metrics": [{ "name": "x0", "rod": 0, "column": "x_m", "at": 0.05 }]
+    });
+    std::fs::write(&sweep, file.to_string()).unwrap();
+    // A stand-in for the binary that aborts (SIGABRT) on the variant with μ = 0.31.
+    let fake = dir.join("crashing-rapier-rods");
+    std::fs::write(
+        &fake,
+        format!(
+            "#!/bin/sh\nif grep -q '0.31' scene.json; then echo 'error: simulated crash' >&2; kill -ABRT $$; fi\nexec '{}' \"$@\"\n",
+            exe()
+        ),
+    )
+    .unwrap();
+    std::fs::set_permissions(&fake, std::fs::Permissions::from_mode(0o755)).unwrap();
+    let out = dir.join("out");
+    let args = [
+        "sweep",
+        sweep.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ];
+    let o = Command::new(exe())
+        .args(args)
+        .env("RAPIER_RODS_BIN", &fake)
+        .output()
+        .unwrap();
+    assert!(
+        !o.status.success(),
+        "a sweep with a failed variant exits non-zero"
+    );
+    let err = text(&o.stderr);
+    assert!(
+        err.contains("1 failed, 0 not run") && err.contains("v0001"),
+        "{err}"
+    );
+    let table = rows(&out.join("manifest.csv"));
+    let status: Vec<&str> = table.iter().map(|r| r["status"].as_str()).collect();
+    assert_eq!(status, ["done", "failed", "done"]);
+    assert_eq!(table[1]["error"], "killed by signal 6: simulated crash");
+    assert_eq!(table[1]["x0"], "");
+    assert!(table[0]["x0"].parse::<f64>().is_ok());
+
+    // Rerun: the failed variant stays failed, nothing runs.
+    let o = run(&args);
+    assert!(!o.status.success());
+    assert!(
+        text(&o.stdout).is_empty() && !text(&o.stderr).contains("to run"),
+        "{}",
+        text(&o.stderr)
+    );
+    // With --retry-failed (and the real binary) it runs, alone.
+    let mut again = args.to_vec();
+    again.push("--retry-failed");
+    let o = run(&again);
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    assert!(
+        text(&o.stderr).contains("1 of 3 variants to run"),
+        "{}",
+        text(&o.stderr)
+    );
+    assert!(rows(&out.join("manifest.csv"))
+        .iter()
+        .all(|r| r["status"] == "done"));
     let _ = std::fs::remove_dir_all(&dir);
 }
