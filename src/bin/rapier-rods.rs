@@ -1,9 +1,11 @@
 //! The rapier-rods command line: run a scene, compare scenes and contact laws, print the laws,
-//! replay a run in the browser.
+//! replay a run in the browser, run sweeps (ensembles of variants of a scene) and calibrate
+//! parameters against measurements.
 
 use clap::{Parser, Subcommand, ValueEnum};
 use rapier_rods::app::run::{run_scene, write_comparison, LabelledRun, RunOptions};
 use rapier_rods::app::scene::Scene;
+use rapier_rods::app::sweep::{self, runner, Mode, SweepError, SweepOptions};
 use rapier_rods::app::viewer::{self, ViewerOptions, MAX_DATA_BYTES_LIMIT};
 use rapier_rods::{ContactModel, RodWorld, TimeStepReport};
 use serde_json::{json, Map, Value};
@@ -77,6 +79,53 @@ enum Command {
         /// k-th frame is kept.
         #[arg(long, default_value_t = 32, value_parser = clap::value_parser!(u32).range(1..=(MAX_DATA_BYTES_LIMIT >> 20) as i64))]
         max_mib: u32,
+    },
+    /// Runs a sweep: expands SWEEP.json into one folder per variant under DIR/variants, runs
+    /// the unfinished ones (each in its own process) and writes DIR/manifest.csv. A rerun skips
+    /// the finished variants. See docs/sweeps.md.
+    Sweep {
+        /// The sweep file (JSON).
+        sweep: PathBuf,
+        /// The sweep folder.
+        #[arg(long)]
+        out: PathBuf,
+        /// Variants run at once (default: the number of cores).
+        #[arg(long, value_parser = clap::value_parser!(u32).range(1..))]
+        jobs: Option<u32>,
+        /// Run the variants that failed before again (by default they stay failed).
+        #[arg(long)]
+        retry_failed: bool,
+        /// Only make the folders and DIR/pending.txt (the variant folders to run), run nothing.
+        #[arg(long, conflicts_with = "collect")]
+        prepare: bool,
+        /// Only build the manifest from the folders, run nothing.
+        #[arg(long)]
+        collect: bool,
+        /// No line per variant.
+        #[arg(long)]
+        quiet: bool,
+    },
+    /// Runs one prepared variant of a sweep (a folder DIR/variants/ID) and writes its
+    /// completion marker: what a HyperQueue task runs.
+    Variant {
+        /// The variant's folder.
+        dir: PathBuf,
+    },
+    /// Fits scene parameters (e.g. friction and restitution of chosen pairs) within bounds to a
+    /// measured CSV of rod positions over time, by least squares over ensembles of runs; writes
+    /// the fitted values, their uncertainty and plots. See docs/sweeps.md.
+    Calibrate {
+        /// The calibration file (JSON).
+        calibration: PathBuf,
+        /// Output folder (default: out/<calibration file name>).
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Runs at once (default: the number of cores).
+        #[arg(long, value_parser = clap::value_parser!(u32).range(1..))]
+        jobs: Option<u32>,
+        /// No progress lines.
+        #[arg(long)]
+        quiet: bool,
     },
     /// Prints each applicable pattern's law, stiffness, damping and contact duration for every
     /// pair of materials that can touch in the scene, and the time step chosen.
@@ -206,6 +255,91 @@ fn execute(command: Command) -> Result<(), Box<dyn std::error::Error>> {
                 report.path.display(),
                 report.frames_kept,
                 report.page_bytes as f64 / f64::from(1 << 20)
+            );
+        }
+        Command::Sweep {
+            sweep: file,
+            out,
+            jobs,
+            retry_failed,
+            prepare,
+            collect,
+            quiet,
+        } => {
+            let mode = match (prepare, collect) {
+                (true, _) => Mode::Prepare,
+                (_, true) => Mode::Collect,
+                _ => Mode::Run,
+            };
+            let options = SweepOptions {
+                mode,
+                jobs: jobs.map_or_else(runner::default_jobs, |j| j as usize),
+                retry_failed,
+                progress: !quiet,
+            };
+            let report = sweep::sweep(&file, &out, options)?;
+            match mode {
+                Mode::Prepare => println!(
+                    "{} variants in {}; {} to run, listed in {}",
+                    report.total,
+                    out.display(),
+                    report.to_run.len(),
+                    out.join(sweep::folder::PENDING).display()
+                ),
+                Mode::Collect | Mode::Run => println!(
+                    "{} variants, {} run now, {} finished earlier; {}",
+                    report.total,
+                    if mode == Mode::Run {
+                        report.to_run.len()
+                    } else {
+                        0
+                    },
+                    report.total - report.to_run.len(),
+                    out.join(sweep::manifest::MANIFEST).display()
+                ),
+            }
+        }
+        Command::Variant { dir } => {
+            let status = runner::run_variant(&dir)?;
+            match status.error {
+                None => println!("{}: done in {:.2} s", dir.display(), status.wall_time_s),
+                Some(e) => {
+                    return Err(Box::new(SweepError::Folder {
+                        path: dir,
+                        message: format!("the run failed: {e}"),
+                    }))
+                }
+            }
+        }
+        Command::Calibrate {
+            calibration,
+            out,
+            jobs,
+            quiet,
+        } => {
+            let out = out.unwrap_or_else(|| PathBuf::from(format!("out/{}", stem(&calibration))));
+            let jobs = jobs.map_or_else(runner::default_jobs, |j| j as usize);
+            let done = rapier_rods::app::calibrate::calibrate(&calibration, &out, jobs, !quiet)?;
+            for (p, (v, s)) in done
+                .calibration
+                .parameters
+                .iter()
+                .zip(done.fit.theta.iter().zip(&done.fit.sigma))
+            {
+                println!("{} = {v} ± {s} (1 sd)", p.name);
+            }
+            println!(
+                "residual sd {:.3e} m over {} observations; {} runs, {} iterations{}; files in {}",
+                done.fit.residual_sd,
+                done.fit.observations,
+                done.runs,
+                done.fit.iterations,
+                if done.fit.converged {
+                    ""
+                } else {
+                    " (iteration limit reached)"
+                },
+                out.display()
             );
         }
         Command::Laws { scene, json } => {
