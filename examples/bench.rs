@@ -3,8 +3,13 @@
 //!
 //! - *gas*: acrylic rods (r = 1 mm, L = 8 mm) in a closed ABS box of six planes, no gravity,
 //!   random directions and speeds up to 0.9 m/s: contacts of every pattern keep forming;
-//! - *bed*: the same rods lying side by side on an ABS floor (a cuboid) under gravity, in rows
-//!   of 50, each touching the floor and its neighbours: persistent contacts;
+//! - *bed*: the first stage's bed, kept for comparison: the same rods side by side on an ABS
+//!   floor (a cuboid) under gravity, in rows of 50 at a pitch of 2r - 1 nm, placed 1 nm into
+//!   the floor (so they hop on it at first, in and out of contact with it and their neighbours);
+//! - *packed*: rods at rest in persistent contact: about half of them on the floor in rows of
+//!   50 (0.5 mm apart), the others a second layer in the grooves, each touching two below; per
+//!   rod about half a wall line contact and one parallel rod-rod line contact
+//!   (`--profile rest` steps the lower layer alone: one persistent wall line contact per rod);
 //! - *limit*: the bodies of the scene in a rapier world without colliders, same step.
 //!
 //! Every size runs `--reps` times, scenes interleaved (gas, bed, limit, gas, ...), so that the
@@ -92,8 +97,21 @@ fn gas(n: usize, narrow_phase: bool) -> RodWorld {
     w
 }
 
-/// Rods lying side by side on an ABS floor, rows of 50 along y, columns end to end along x.
-fn bed(n: usize, narrow_phase: bool) -> RodWorld {
+/// Rods lying side by side on an ABS floor, rows of 50 along y (0.5 mm apart, more than the
+/// skin), columns end to end along x, each resting on the floor from the first step (placed
+/// touching, they settle without leaving it). `packed`: half of the rods form a second layer,
+/// each in the groove between two rods of the first, touching both: two parallel rod-rod line
+/// contacts per upper rod.
+fn bed(n: usize, narrow_phase: bool, packed: bool) -> RodWorld {
+    rows_on_floor(n, narrow_phase, packed, 2.0 * R + 5e-4, 0.0)
+}
+
+/// The first stage's bed: one layer at a pitch of 2r - 1 nm, 1 nm into the floor.
+fn first_stage_bed(n: usize, narrow_phase: bool) -> RodWorld {
+    rows_on_floor(n, narrow_phase, false, 2.0 * R - 1e-9, 1e-9)
+}
+
+fn rows_on_floor(n: usize, narrow_phase: bool, packed: bool, pitch: f64, sink: f64) -> RodWorld {
     let materials = materials(0.6);
     let (acrylic, abs) = (
         materials.id("acrylic").unwrap(),
@@ -108,13 +126,28 @@ fn bed(n: usize, narrow_phase: bool) -> RodWorld {
         abs,
     ))
     .unwrap();
+    // the upper layer's height: its centre 2R from the two lower centres pitch apart
+    let upper = R + ((2.0 * R).powi(2) - (0.5 * pitch).powi(2)).sqrt();
+    // whole columns of 50 below, with room for the rest in their 49 grooves each
+    let lower_count = if packed {
+        (1..).map(|c| 50 * c).find(|&l| l + l / 50 * 49 >= n).unwrap()
+    } else {
+        n
+    };
     for i in 0..n {
-        let (row, col) = (i % 50, i / 50);
-        let c = Vector::new(
-            col as f64 * (L + 2.0 * R + 1e-3),
-            row as f64 * (2.0 * R - 1e-9),
-            R - 1e-9,
-        );
+        let (layer, k) = if i < lower_count {
+            (0, i)
+        } else {
+            (1, i - lower_count)
+        };
+        // 49 grooves per row of 50 lower rods
+        let per_column = if layer == 0 { 50 } else { 49 };
+        let (row, col) = (k % per_column, k / per_column);
+        let (y, z) = match layer {
+            0 => (row as f64 * pitch, R - sink),
+            _ => ((row as f64 + 0.5) * pitch, upper),
+        };
+        let c = Vector::new(col as f64 * (L + 2.0 * R + 1e-3), y, z);
         w.insert_rod(
             RodBuilder::new(R, L, acrylic)
                 .translation(c)
@@ -155,6 +188,7 @@ fn limit(w: &RodWorld) -> PhysicsWorld {
 }
 
 /// One measurement: seconds per step, the DEM stage and rapier's step (s), contacts per step.
+#[derive(Clone, Copy)]
 struct Timing {
     step: f64,
     dem: f64,
@@ -208,13 +242,15 @@ fn main() {
     let mut sizes = Vec::new();
     let mut args = std::env::args().skip(1);
     if std::env::args().nth(1).as_deref() == Some("--profile") {
-        // `--profile gas|bed N STEPS`: one scene stepped, for a profiler
+        // `--profile gas|bed|packed|rest N STEPS [limit|disable|speeds]`: one scene stepped,
+        // for a profiler
         let a: Vec<String> = std::env::args().skip(2).collect();
         let (n, steps) = (a[1].parse().unwrap_or(1000), a[2].parse().unwrap_or(1000));
-        let mut w = if a[0] == "gas" {
-            gas(n, false)
-        } else {
-            bed(n, false)
+        let mut w = match a[0].as_str() {
+            "gas" => gas(n, false),
+            "bed" => first_stage_bed(n, false),
+            "rest" => bed(n, false, false),
+            _ => bed(n, false, true),
         };
         if a.get(3).map(String::as_str) == Some("limit") {
             let mut p = limit(&w);
@@ -226,6 +262,22 @@ fn main() {
             for h in handles {
                 w.physics.colliders[h].set_enabled(false);
             }
+        }
+        if a.get(3).map(String::as_str) == Some("speeds") {
+            for k in 0..steps {
+                w.step();
+                if k % (steps / 10).max(1) == 0 {
+                    let (i, v) = w
+                        .dem
+                        .rods()
+                        .enumerate()
+                        .map(|(i, r)| (i, w.physics.bodies[r.0.body].linvel().length()))
+                        .fold((0, 0.0), |a, b| if b.1 > a.1 { b } else { a });
+                    let p = w.physics.bodies[w.dem.rods().nth(i).unwrap().0.body].translation();
+                    println!("step {k}: fastest rod {i} at {v:.3e} m/s, at {p:?}; {} contacts", w.contacts().len());
+                }
+            }
+            return;
         }
         let t = time_dem(&mut w, steps);
         println!("{} µs/step (DEM {} µs)", t.step * 1e6, t.dem * 1e6);
@@ -254,7 +306,11 @@ fn main() {
     println!("| scene | rods | rod-steps/s | DEM stage µs/step | rapier step µs/step | contacts/step | list builds | limit rod-steps/s | ratio to limit |");
     println!("|---|---:|---:|---:|---:|---:|---:|---:|---:|");
     for &n in &sizes {
-        let mut worlds = [gas(n, narrow_phase), bed(n, narrow_phase)];
+        let mut worlds = [
+            gas(n, narrow_phase),
+            first_stage_bed(n, narrow_phase),
+            bed(n, narrow_phase, true),
+        ];
         let mut limits: Vec<PhysicsWorld> = worlds.iter().map(limit).collect();
         // warm up: the first steps build lists and settle the bed
         for w in worlds.iter_mut() {
@@ -263,7 +319,7 @@ fn main() {
             }
         }
         let steps = (3_000_000 / n).clamp(30, 3000);
-        let mut results: Vec<Vec<(Timing, f64)>> = vec![Vec::new(), Vec::new()];
+        let mut results: Vec<Vec<(Timing, f64)>> = vec![Vec::new(); worlds.len()];
         for _ in 0..reps {
             for (k, w) in worlds.iter_mut().enumerate() {
                 let t = time_dem(w, steps);
@@ -271,7 +327,7 @@ fn main() {
                 results[k].push((t, l));
             }
         }
-        for (k, name) in ["gas", "bed"].iter().enumerate() {
+        for (k, name) in ["gas", "bed", "packed"].iter().enumerate() {
             let r = &results[k];
             let rate: Vec<f64> = r.iter().map(|(t, _)| n as f64 / t.step).collect();
             let limit_rate: Vec<f64> = r.iter().map(|(_, l)| n as f64 / l).collect();

@@ -218,14 +218,14 @@ fn spots(contact: &Contact, law: LineLaw, pair: &PairConstants) -> (Spots, Vecto
     let mut s = Spots::default();
     let mut points = [Vector::ZERO; 4];
     let e_star = pair.e_star;
-    if let Some(line) = contact.line {
+    if let Some(line) = &contact.line {
         let (elastic, k) = match line.spring_per_length.filter(|k| k.is_finite()) {
             Some(kappa) => (
                 kappa * line.profile.integral * line.weight,
                 kappa * line.profile.loaded_length * line.weight,
             ),
             None => {
-                let (f, k) = line_elastic(law, &line, e_star);
+                let (f, k) = line_elastic(law, line, e_star);
                 (f * line.weight, k * line.weight)
             }
         };

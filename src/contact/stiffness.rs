@@ -191,6 +191,10 @@ pub fn cap_cap_stiffness(radius1: f64, radius2: f64, e_star: f64) -> f64 {
 /// The ellipticity correction of eq 11: `0.974^(-3/2)`.
 pub const CAP_CYLINDER_ELLIPTICITY: f64 = 0.974;
 
+/// `0.974^(-3/2)`, eq 11's factor, as a literal (a `powf` per contact is wasted work; the
+/// tests check it against `CAP_CYLINDER_ELLIPTICITY.powf(-1.5)`).
+pub const CAP_CYLINDER_CORRECTION: f64 = 1.040_307_105_184_516_3;
+
 /// Semi-major axis (m) of the contact ellipse of two cylinders of radii `r1`, `r2` (m)
 /// crossing at `angle` (rad) with overlap `overlap` (m): `sqrt(δ / (2A))`, with `A` the smaller
 /// principal relative curvature, `A = ((A+B) - (B-A))/2`, `A+B = (1/r1 + 1/r2)/2`,
@@ -212,6 +216,26 @@ pub fn crossed_cylinder_major_semi_axis(r1: f64, r2: f64, angle: f64, overlap: f
     }
 }
 
+/// [`crossed_cylinder_major_semi_axis`] from the cosine of the crossing angle, with no
+/// trigonometric call: `cos 2θ = 2 cos²θ - 1`, `sin²θ = 1 - cos²θ` (as precise as the angle
+/// form for a cosine from a dot product of unit vectors: either way `sin²θ` carries an
+/// absolute error of a few 1e-16).
+pub fn crossed_cylinder_major_semi_axis_at_cos(r1: f64, r2: f64, cos: f64, overlap: f64) -> f64 {
+    let cos_sq = (cos * cos).min(1.0);
+    let sum = 0.5 * (1.0 / r1 + 1.0 / r2);
+    let diff = 0.5
+        * (1.0 / (r1 * r1) + 1.0 / (r2 * r2) + 2.0 * (2.0 * cos_sq - 1.0) / (r1 * r2))
+            .max(0.0)
+            .sqrt();
+    // sum - diff loses every digit at small angles; sum² - diff² = sin²θ / (r1 r2) exactly.
+    let a = 0.5 * (1.0 - cos_sq) / (r1 * r2) / (sum + diff);
+    if a <= 0.0 {
+        f64::INFINITY
+    } else {
+        (overlap / (2.0 * a)).sqrt()
+    }
+}
+
 /// Hertz constant `k` (N/m^1.5) of a cap of radius `cap_radius` on the cylindrical part of a
 /// rod of radius `cylinder_radius`, eq 11: `k = 0.974^(-3/2) (4/3) E* sqrt(R_e)` with the
 /// mean-curvature radius `1/R_e = (2/r_cap + 1/r_cyl)/2` (`R_e = 2r/3` for equal radii, so that
@@ -219,7 +243,7 @@ pub fn crossed_cylinder_major_semi_axis(r1: f64, r2: f64, angle: f64, overlap: f
 /// to the 2:1 curvature ratio of equal radii; for unequal radii it is kept as an approximation.
 pub fn cap_cylinder_stiffness(cap_radius: f64, cylinder_radius: f64, e_star: f64) -> f64 {
     let re = 2.0 / (2.0 / cap_radius + 1.0 / cylinder_radius);
-    CAP_CYLINDER_ELLIPTICITY.powf(-1.5) * 4.0 / 3.0 * e_star * re.sqrt()
+    CAP_CYLINDER_CORRECTION * 4.0 / 3.0 * e_star * re.sqrt()
 }
 
 /// Modulus `a` of the elliptic integrals for two cylinders crossing at `angle` (rad, in
@@ -343,6 +367,21 @@ mod tests {
 
     fn rel(a: f64, b: f64) -> f64 {
         ((a - b) / b).abs()
+    }
+
+    #[test]
+    fn the_eq_11_correction_literal_is_its_power() {
+        let exact = CAP_CYLINDER_ELLIPTICITY.powf(-1.5);
+        assert!((CAP_CYLINDER_CORRECTION - exact).abs() <= 2.0 * f64::EPSILON * exact);
+        // and the semi-axis from the cosine agrees with the one from the angle
+        for deg in [0.5f64, 5.0, 30.0, 60.0, 89.0, 90.0] {
+            let t = deg.to_radians();
+            let (a, b) = (
+                crossed_cylinder_major_semi_axis(1e-3, 2e-3, t, 1e-7),
+                crossed_cylinder_major_semi_axis_at_cos(1e-3, 2e-3, t.cos(), 1e-7),
+            );
+            assert!(rel(a, b) < 1e-9, "{deg}: {a} {b}");
+        }
     }
 
     #[test]

@@ -265,20 +265,20 @@ impl ContactStage {
                 pair.state = ContactState::default();
                 continue;
             };
-            let (Some(ki), Some(kj)) = (
-                cached_kinematics(kin, kin_step, *step, i, ri, bodies, previous_velocity),
-                cached_kinematics(kin, kin_step, *step, j, rj, bodies, previous_velocity),
-            ) else {
+            if !(cache_kinematics(kin, kin_step, *step, i, ri, bodies, previous_velocity)
+                && cache_kinematics(kin, kin_step, *step, j, rj, bodies, previous_velocity))
+            {
                 continue;
-            };
+            }
+            let (ki, kj) = (&kin[i], &kin[j]);
             let rolling = (constants.rolling_friction > 0.0)
                 .then(|| RollingAxis::of(a.axis, Some(b.axis), contact.normal, reduced))
                 .flatten();
             let age = pair.state.steps;
             let Some(forces) = contact_forces(
                 &contact,
-                &ki,
-                &kj,
+                ki,
+                kj,
                 constants,
                 &ctx.settings,
                 rolling,
@@ -342,11 +342,10 @@ impl ContactStage {
                 }
                 line.spring_per_length = Some(*cell);
             }
-            let Some(kr) =
-                cached_kinematics(kin, kin_step, *step, i, rod, bodies, previous_velocity)
-            else {
+            if !cache_kinematics(kin, kin_step, *step, i, rod, bodies, previous_velocity) {
                 continue;
-            };
+            }
+            let kr = &kin[i];
             let kw = match wall.handle.body.and_then(|b| bodies.get(b)) {
                 Some(body) => kinematics(body, (body.linvel(), body.angvel())),
                 None => Kinematics::immovable(pose.translation),
@@ -357,7 +356,7 @@ impl ContactStage {
             let age = pair.state.steps;
             let Some(forces) = contact_forces(
                 &contact,
-                &kr,
+                kr,
                 &kw,
                 constants,
                 &ctx.settings,
@@ -445,8 +444,9 @@ fn displacement_bound(from: &Pose, to: &Pose, reach: f64) -> f64 {
     (to.translation - from.translation).length() + 2.0 * (0.5 * turn).sin() * reach
 }
 
-/// Rod `i`'s kinematics for this step, computed at its first use.
-fn cached_kinematics(
+/// Computes rod `i`'s kinematics for this step into `cache` at its first use; `false` if its
+/// body is gone.
+fn cache_kinematics(
     cache: &mut [Kinematics],
     stamps: &mut [u64],
     step: u64,
@@ -454,12 +454,15 @@ fn cached_kinematics(
     rod: &RodEntry,
     bodies: &RigidBodySet,
     previous_velocity: &[(Vector, Vector)],
-) -> Option<Kinematics> {
+) -> bool {
     if stamps[i] != step {
-        cache[i] = kinematics(bodies.get(rod.handle.body)?, previous_velocity[i]);
+        let Some(rb) = bodies.get(rod.handle.body) else {
+            return false;
+        };
+        cache[i] = kinematics(rb, previous_velocity[i]);
         stamps[i] = step;
     }
-    Some(cache[i])
+    true
 }
 
 /// The spring per unit length (N/m²) of a rod's line on a wall: eq 4's for the rod's cylinder

@@ -31,7 +31,7 @@ use super::segment::{axis_overlap, closest_axis_parameters, line_profile_3, RodA
 use super::{Contact, LinePart, PointPart};
 use crate::contact::pattern::ContactPattern;
 use crate::contact::stiffness::{
-    cap_cap_stiffness, cap_cylinder_stiffness, crossed_cylinder_major_semi_axis,
+    cap_cap_stiffness, cap_cylinder_stiffness, crossed_cylinder_major_semi_axis_at_cos,
     inclined_cylinder_stiffness,
 };
 
@@ -66,7 +66,6 @@ pub fn rod_rod_contact(
     let at_end_a = s.abs() >= a.half_length - END_TOLERANCE * a.radius;
     let at_end_b = t.abs() >= b.half_length - END_TOLERANCE * b.radius;
     let cos = a.axis.dot(b.axis);
-    let angle = cos.abs().min(1.0).acos();
     let reduced = a.radius * b.radius / (a.radius + b.radius);
     let g10 = cap_cap_stiffness(a.radius, b.radius, 1.0);
     let g11_a_on_b = cap_cylinder_stiffness(a.radius, b.radius, 1.0);
@@ -109,8 +108,8 @@ pub fn rod_rod_contact(
     // (validity); the junction blends size the patch at the reference overlap instead (see
     // `Junctions::Blended`), so that their weights do not change with the overlap.
     let sizing = junctions.sizing_overlap(overlap, reduced);
-    let semi_axis = crossed_cylinder_major_semi_axis(a.radius, b.radius, angle, overlap);
-    let patch = crossed_cylinder_major_semi_axis(a.radius, b.radius, angle, sizing);
+    let semi_axis = crossed_cylinder_major_semi_axis_at_cos(a.radius, b.radius, cos, overlap);
+    let patch = crossed_cylinder_major_semi_axis_at_cos(a.radius, b.radius, cos, sizing);
     let bisector_stretch = bisector_overlap(a, b, cos);
     let ratio = if bisector_stretch > 0.0 {
         2.0 * semi_axis / bisector_stretch
@@ -125,6 +124,8 @@ pub fn rod_rod_contact(
         let (room_a, room_b) = crossing_room(a, b, cos);
         let w_a = junctions.cap_weight(room_a, patch, at_end_a);
         let w_b = junctions.cap_weight(room_b, patch, at_end_b);
+        // the angle itself only here, for eq 14's table (the parallel regime needs none)
+        let angle = cos.abs().min(1.0).acos();
         let g14 = inclined_cylinder_stiffness(a.radius, b.radius, 1.0, angle);
         let w = 1.0 - parallel;
         crossed.add(
