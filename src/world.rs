@@ -9,7 +9,7 @@ use crate::timestep::{
     pattern_laws, BodyKind, PairTiming, PatternLaw, DEFAULT_IMPACT_SPEED, DEFAULT_STEP_FRACTION,
     MAX_STEP_FRACTION,
 };
-use crate::wall::WallBuilder;
+use crate::wall::{WallBuilder, WallMotion};
 use rapier3d_f64::dynamics::RigidBody;
 use rapier3d_f64::math::Vector;
 use rapier3d_f64::pipeline::PhysicsWorld;
@@ -74,6 +74,11 @@ pub struct RodWorld {
     steps: u64,
     primed: bool,
     model: ContactModel,
+    /// The moving walls and their schedules.
+    moving_walls: Vec<(WallHandle, WallMotion)>,
+    /// Kinds of rod (shape, material) that will be added during the run (a pour): the
+    /// automatic step is judged with them too.
+    expected_rods: Vec<(RodShape, MaterialId)>,
 }
 
 impl RodWorld {
@@ -94,6 +99,8 @@ impl RodWorld {
             steps: 0,
             primed: false,
             model: ContactModel::Paper,
+            moving_walls: Vec::new(),
+            expected_rods: Vec::new(),
         }
     }
 
@@ -137,11 +144,75 @@ impl RodWorld {
         )
     }
 
-    /// Adds a wall.
+    /// Adds a wall; a moving one ([`WallBuilder::moving`]) follows its schedule from now on.
     pub fn insert_wall(&mut self, wall: WallBuilder) -> Result<WallHandle, DemError> {
         let p = &mut self.physics;
         self.primed = false;
-        self.dem.insert_wall(wall, &mut p.bodies, &mut p.colliders)
+        let motion = wall.motion.clone();
+        let handle = self
+            .dem
+            .insert_wall(wall, &mut p.bodies, &mut p.colliders)?;
+        if let Some(m) = motion {
+            self.moving_walls.push((handle, m));
+        }
+        Ok(handle)
+    }
+
+    /// Gives a wall whose body is velocity-based kinematic (e.g. one registered with
+    /// [`DemPipeline::register_wall`]) a schedule, replacing any it had. Refused for a wall of
+    /// this world without such a body.
+    pub fn set_wall_motion(
+        &mut self,
+        wall: WallHandle,
+        motion: WallMotion,
+    ) -> Result<(), DemError> {
+        let field = format!("walls[{}].motion", wall.index);
+        let ours = self.dem.walls().any(|(w, _)| w == wall);
+        let kinematic = wall
+            .body
+            .and_then(|b| self.physics.bodies.get(b))
+            .is_some_and(|b| {
+                b.body_type() == rapier3d_f64::dynamics::RigidBodyType::KinematicVelocityBased
+            });
+        if !(ours && kinematic) {
+            return Err(DemError::invalid(
+                field,
+                format!("{wall:?}"),
+                "only a wall of this world on a velocity-based kinematic body can move",
+            ));
+        }
+        self.moving_walls.retain(|(w, _)| *w != wall);
+        self.moving_walls.push((wall, motion));
+        Ok(())
+    }
+
+    /// The moving walls and their schedules.
+    pub fn moving_walls(&self) -> &[(WallHandle, WallMotion)] {
+        &self.moving_walls
+    }
+
+    /// Declares a kind of rod that will be added during the run (e.g. by a pour), so that
+    /// the automatic step ([`RodWorld::time_step_report`]) is judged with it as if two such
+    /// rods were present.
+    pub fn expect_rods(&mut self, shape: RodShape, material: MaterialId) {
+        self.expected_rods.push((shape, material));
+    }
+
+    /// Sets every moving wall's velocities for the step from now (see [`WallMotion`]).
+    fn move_walls(&mut self) {
+        let (t, dt) = (self.time, self.physics.integration_parameters.dt);
+        for (wall, motion) in &self.moving_walls {
+            let Some(body) = wall.body.and_then(|b| self.physics.bodies.get_mut(b)) else {
+                continue;
+            };
+            let (v, w) = motion.step_velocity(t, dt);
+            if body.linvel() != v {
+                body.set_linvel(v, true);
+            }
+            if body.angvel() != w {
+                body.set_angvel(w, true);
+            }
+        }
     }
 
     /// The walls, in insertion order, with their materials.
@@ -167,6 +238,11 @@ impl RodWorld {
                 .is_none_or(|b| !b.is_dynamic());
             let key = (shape.radius.to_bits(), shape.length.to_bits(), mat, fixed);
             *exact.entry(key).or_default() += 1;
+        }
+        for &(shape, mat) in &self.expected_rods {
+            let key = (shape.radius.to_bits(), shape.length.to_bits(), mat, false);
+            // as if two were present, so the kind meets itself
+            *exact.entry(key).or_default() += 2;
         }
         let kind = |&(r, l, m, f): &Key| {
             let shape = RodShape {
@@ -352,6 +428,7 @@ impl RodWorld {
     /// One DEM step: contact forces, then rapier's step with the DEM hooks.
     pub fn step(&mut self) {
         if self.model == ContactModel::Rapier {
+            self.move_walls();
             self.physics.step_with_events(&self.dem.stock_hooks(), &());
             self.time += self.physics.integration_parameters.dt;
             self.steps += 1;
@@ -374,6 +451,7 @@ impl RodWorld {
             self.physics.integration_parameters.dt = dt;
             self.primed = true;
         }
+        self.move_walls();
         let p = &mut self.physics;
         self.dem.apply_forces(
             &p.integration_parameters,

@@ -10,16 +10,19 @@
 //! | [`stl`] | reading ASCII and binary STL |
 //! | [`mesh_features`] | a mesh's faces, convex edges and vertices, and its tolerances |
 //! | [`shapes`] | generated meshes: silo, hoppers, drum |
+//! | [`motion`] | [`WallMotion`]: the schedule of a kinematic (moving) wall |
 
 pub mod geometry;
 pub mod mesh;
 pub mod mesh_features;
+pub mod motion;
 pub mod shapes;
 pub mod stl;
 
 pub use geometry::{Feature, WallGeometry};
 pub use mesh::{DroppedTriangles, WallMesh};
 pub use mesh_features::MeshSides;
+pub use motion::{MotionPhase, WallMotion};
 
 use crate::error::DemError;
 use crate::material::MaterialId;
@@ -138,6 +141,8 @@ impl WallShape {
 
 /// Builds a wall: a fixed body with a half-space, cuboid or triangle-mesh collider, and its
 /// material. The pose defaults to the identity (the plane's own pose for [`WallBuilder::plane`]).
+/// With [`WallBuilder::moving`] the body is kinematic and follows a [`WallMotion`] instead
+/// (applied by [`crate::RodWorld::step`]).
 ///
 /// ```no_run
 /// use rapier_rods::prelude::*;
@@ -159,6 +164,8 @@ pub struct WallBuilder {
     pub pose: Pose,
     /// The material.
     pub material: MaterialId,
+    /// The schedule of a moving wall (`None`: fixed, the default).
+    pub motion: Option<WallMotion>,
 }
 
 impl WallBuilder {
@@ -171,6 +178,7 @@ impl WallBuilder {
                 Rotation::from_rotation_arc(Vector::Z, normal.normalize()),
             ),
             material,
+            motion: None,
         }
     }
 
@@ -180,6 +188,7 @@ impl WallBuilder {
             shape: WallShape::Cuboid { half_extents },
             pose,
             material,
+            motion: None,
         }
     }
 
@@ -200,6 +209,7 @@ impl WallBuilder {
             shape: WallShape::Mesh(Arc::new(MeshWall::new(mesh, sides)?)),
             pose: Pose::IDENTITY,
             material,
+            motion: None,
         })
     }
 
@@ -218,6 +228,13 @@ impl WallBuilder {
     /// Position of the collider's origin (m).
     pub fn translation(mut self, t: Vector) -> Self {
         self.pose.translation = t;
+        self
+    }
+
+    /// Makes the wall move: a kinematic body whose velocities follow `motion`, about the
+    /// collider's origin (the pose's translation). Default: fixed.
+    pub fn moving(mut self, motion: WallMotion) -> Self {
+        self.motion = Some(motion);
         self
     }
 
@@ -253,13 +270,25 @@ impl WallBuilder {
         Ok(())
     }
 
-    /// The fixed body.
+    /// The body: fixed, or velocity-based kinematic for a moving wall (at rest until the
+    /// world sets its velocities).
     pub fn body(&self) -> RigidBodyBuilder {
-        RigidBodyBuilder::fixed().pose(self.pose)
+        match self.motion {
+            None => RigidBodyBuilder::fixed().pose(self.pose),
+            Some(_) => RigidBodyBuilder::kinematic_velocity_based().pose(self.pose),
+        }
     }
 
-    /// The collider.
+    /// The collider; a moving wall's has zero density, so that its body's centre of mass,
+    /// about which rapier turns it, is the body's origin.
     pub fn collider(&self) -> ColliderBuilder {
+        match self.motion {
+            Some(_) => self.shape_collider().density(0.0),
+            None => self.shape_collider(),
+        }
+    }
+
+    fn shape_collider(&self) -> ColliderBuilder {
         match &self.shape {
             WallShape::HalfSpace { normal } => {
                 ColliderBuilder::new(SharedShape::halfspace(normal.normalize()))
