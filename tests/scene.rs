@@ -94,11 +94,8 @@ fn explicit_gravity_and_no_chute() {
     assert_eq!(built.world.physics.gravity, Vector::new(0.0, 0.0, -1.0));
     s.gravity = None;
     s.chute = None;
-    s.walls.push(WallSpec {
-        point: [0.0; 3],
-        normal: [0.0, 0.0, 1.0],
-        material: "abs".into(),
-    });
+    s.walls
+        .push(WallSpec::plane([0.0; 3], [0.0, 0.0, 1.0], "abs"));
     let built = s.build().unwrap();
     assert_eq!(built.world.physics.gravity, Vector::new(0.0, 0.0, -9.81));
     assert!(built.chute.is_none());
@@ -177,11 +174,8 @@ fn unknown_chute_and_wall_material() {
         &["chute.material = \"wood\"", "unknown material"],
     );
     let mut s = base();
-    s.walls.push(WallSpec {
-        point: [0.0; 3],
-        normal: [-1.0, 0.0, 0.0],
-        material: "glass".into(),
-    });
+    s.walls
+        .push(WallSpec::plane([0.0; 3], [-1.0, 0.0, 0.0], "glass"));
     assert_contains(&build_error(&s), &["walls[0].material = \"glass\""]);
 }
 
@@ -334,11 +328,7 @@ fn zero_axis() {
 #[test]
 fn zero_wall_normal() {
     let mut s = base();
-    s.walls.push(WallSpec {
-        point: [0.0; 3],
-        normal: [0.0; 3],
-        material: "abs".into(),
-    });
+    s.walls.push(WallSpec::plane([0.0; 3], [0.0; 3], "abs"));
     assert_contains(
         &build_error(&s),
         &["walls[0].normal = [0, 0, 0]: must be non-zero"],
@@ -381,11 +371,8 @@ fn rod_into_a_side_wall_or_an_extra_wall() {
         &["rods[0].position", "side wall y = 0.15 m"],
     );
     let mut s = base();
-    s.walls.push(WallSpec {
-        point: [0.251, 0.0, 0.0],
-        normal: [-1.0, 0.0, 0.0],
-        material: "abs".into(),
-    });
+    s.walls
+        .push(WallSpec::plane([0.251, 0.0, 0.0], [-1.0, 0.0, 0.0], "abs"));
     assert_contains(
         &build_error(&s),
         &[

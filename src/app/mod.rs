@@ -2,6 +2,7 @@
 //! its recorders, output files and plots. An app that embeds rapier-rods in its own rapier
 //! world does not need it: depend on the crate with `default-features = false`.
 
+pub mod bulk;
 pub mod calibrate;
 pub mod insert;
 pub mod measure;

@@ -132,6 +132,7 @@ pub fn run_scene(scene: &Scene, options: &RunOptions) -> Result<RunResult, RunEr
         fixed,
         warnings,
         chute,
+        mut bulk, // bulk: pours, sinks, measurements (src/app/bulk)
         ..
     } = scene.build()?;
     if options.model == ContactModel::Rapier {
@@ -171,6 +172,9 @@ pub fn run_scene(scene: &Scene, options: &RunOptions) -> Result<RunResult, RunEr
     let started = Instant::now();
     for step in 0..=total_steps {
         if step > 0 {
+            // bulk: pour the rods due and empty the sinks before the step
+            bulk.before_step(&mut world)
+                .map_err(|e| RunError::Scene(e.into()))?;
             world.step();
             record_contacts(&world, &mut counts, &mut largest_overlap);
             let now = world.time();
@@ -184,6 +188,7 @@ pub fn run_scene(scene: &Scene, options: &RunOptions) -> Result<RunResult, RunEr
                 }
             });
         }
+        bulk.after_step(&world); // bulk: measurements and sink totals due now
         let t = world.time();
         let last_sample = times.last().copied();
         if (step % sample_every == 0 || step == total_steps)
@@ -191,6 +196,9 @@ pub fn run_scene(scene: &Scene, options: &RunOptions) -> Result<RunResult, RunEr
         {
             times.push(t);
             for (i, rod) in rods.iter().enumerate() {
+                if world.dem.is_removed(rod.index) {
+                    continue; // bulk: taken out by a sink
+                }
                 let rb = world.rod_body(*rod);
                 let (p, q, v, w) = (rb.translation(), *rb.rotation(), rb.linvel(), rb.angvel());
                 if !(p.is_finite() && v.is_finite() && w.is_finite()) {
@@ -249,7 +257,10 @@ pub fn run_scene(scene: &Scene, options: &RunOptions) -> Result<RunResult, RunEr
         contact_counts: counts,
         final_positions: rods
             .iter()
-            .map(|r| world.rod_body(*r).translation().to_array())
+            .map(|r| match world.dem.is_removed(r.index) {
+                true => [f64::NAN; 3], // bulk: removed by a sink (null in JSON)
+                false => world.rod_body(*r).translation().to_array(),
+            })
             .collect(),
         time_to_reach_fixed: time_to_fixed
             .iter()
@@ -276,6 +287,7 @@ pub fn run_scene(scene: &Scene, options: &RunOptions) -> Result<RunResult, RunEr
         crate::app::viewer::write_geometry_json(&dir.join("geometry.json"), &world)?;
         let json = serde_json::to_string_pretty(&result.summary).expect("summary serialises");
         output::write_atomic(&dir.join("summary.json"), |w| w.write_all(json.as_bytes()))?;
+        bulk.finish(dir, &world)?; // bulk: measure_*, sink_*, bulk_summary.json, packing.csv
         let label = options.label.clone().unwrap_or_else(|| scene_name(scene));
         plot_x_history(&dir.join("x_history.png"), &result, &label)?;
         let (xr, yr) = match chute {
@@ -433,6 +445,7 @@ fn sample_contacts(
 fn poses(world: &RodWorld, rods: &[RodHandle], fixed: &[bool]) -> Vec<RodPose> {
     rods.iter()
         .zip(fixed)
+        .filter(|(r, _)| !world.dem.is_removed(r.index)) // bulk: sinks
         .map(|(r, &f)| {
             let a = axis_of(world, *r);
             RodPose {
@@ -449,6 +462,7 @@ fn poses(world: &RodWorld, rods: &[RodHandle], fixed: &[bool]) -> Vec<RodPose> {
 fn outlines(world: &RodWorld, rods: &[RodHandle], fixed: &[bool]) -> Vec<RodOutline> {
     rods.iter()
         .zip(fixed)
+        .filter(|(r, _)| !world.dem.is_removed(r.index)) // bulk: sinks
         .map(|(r, &f)| {
             let a = axis_of(world, *r);
             RodOutline {

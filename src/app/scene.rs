@@ -62,6 +62,19 @@
 //! # Ok::<(), rapier_rods::app::scene::SceneError>(())
 //! ```
 
+mod bulk;
+mod walls;
+
+pub use bulk::PackingSpec;
+pub use walls::{
+    ConicalHopperSpec, CuboidSpec, DrumSpec, MotionPhaseSpec, OrificeSpec, Quasi2dSiloSpec,
+    SiloSpec, StlSpec, WallSpec, WedgeHopperSpec,
+};
+
+use crate::app::bulk::BulkRun;
+use crate::app::insert::{InsertSpec, PourSpec};
+use crate::app::measure::MeasureSpec;
+use crate::app::sink::SinkSpec;
 use crate::contact::geometry::{rod_rod_contact, RodAxis};
 use crate::contact::stiffness::DEFAULT_MAX_LINE_LOAD;
 use crate::contact::{ContactEnd, LineLaw};
@@ -168,14 +181,36 @@ pub struct Scene {
     /// The inclined chute, if any; it fixes the frame (see the module documentation).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub chute: Option<ChuteSpec>,
-    /// Extra plane walls.
+    /// Extra walls: planes, boxes, STL meshes, generated silos, hoppers and drums, fixed or
+    /// moving (see [`WallSpec`]).
     #[serde(default)]
     pub walls: Vec<WallSpec>,
     /// Radius, length and material for the rods that omit them.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub defaults: Option<RodDefaults>,
-    /// The rods, at least one.
+    /// The rods listed one by one; at least one unless `insert`, `pour` or `packing.read`
+    /// gives rods.
+    #[serde(default)]
     pub rods: Vec<RodSpec>,
+    /// Rods inserted at random at the start ([`InsertSpec`]).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub insert: Vec<InsertSpec>,
+    /// Rods poured during the run ([`PourSpec`]).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub pour: Vec<PourSpec>,
+    /// A packing CSV to start from, and whether to write the final packing.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub packing: Option<PackingSpec>,
+    /// Regions that remove the rods entering them, with their count and mass over time.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub sinks: Vec<SinkSpec>,
+    /// Bulk measurements over regions, as time series ([`MeasureSpec`]).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub measure: Vec<MeasureSpec>,
+    /// A factor on every material's Young's modulus (> 0; absent: 1): a reduced modulus for
+    /// bulk flows, whose time step grows as E^(-2/5) (see [`bulk`](self#reduced-modulus)).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub young_modulus_scale: Option<f64>,
     /// The time step: `"auto"` ([`RodWorld::use_auto_time_step`]) or a number of seconds
     /// ([`RodWorld::set_time_step`]: refused above the stability limit).
     pub time_step: TimeStep,
@@ -326,18 +361,6 @@ pub struct ChuteInfo {
     pub length: f64,
     /// Extent across the slope (m), centred on y = 0.
     pub width: f64,
-}
-
-/// An extra plane wall (a half-space).
-#[derive(Serialize, Deserialize, Clone, Debug, PartialEq)]
-#[serde(deny_unknown_fields)]
-pub struct WallSpec {
-    /// A point of the plane (m).
-    pub point: [f64; 3],
-    /// Normal pointing out of the wall, towards the rods (any non-zero length; normalised).
-    pub normal: [f64; 3],
-    /// Material name.
-    pub material: String,
 }
 
 /// Values for the rods that omit them.
@@ -557,7 +580,8 @@ impl From<DemSpec> for DemSettings {
 pub struct BuiltScene {
     /// The world: gravity, walls, rods and time step set.
     pub world: RodWorld,
-    /// The rods, in the order of the file's `rods`.
+    /// The rods, in the order of the file's `rods`, then the packing's, then those of each
+    /// insertion (poured rods come later and are not listed).
     pub rods: Vec<RodHandle>,
     /// Whether each rod is fixed, in the same order.
     pub fixed: Vec<bool>,
@@ -568,6 +592,8 @@ pub struct BuiltScene {
     pub warnings: Vec<String>,
     /// The chute, if the scene has one.
     pub chute: Option<ChuteInfo>,
+    /// The per-step actions of the bulk keys: pours, sinks, measurements, final packing.
+    pub bulk: BulkRun,
 }
 
 impl fmt::Debug for BuiltScene {
@@ -674,7 +700,29 @@ impl Scene {
             path: path.to_path_buf(),
             source,
         })?;
-        serde_json::from_str(&text).map_err(|e| SceneError::from_json(e, Some(path)))
+        let scene: Scene =
+            serde_json::from_str(&text).map_err(|e| SceneError::from_json(e, Some(path)))?;
+        Ok(scene.with_paths_from(path.parent().unwrap_or(Path::new(""))))
+    }
+
+    /// The scene with every relative file path in it (`walls[i].stl.path`, `packing.read`)
+    /// taken from `dir` (as [`Scene::load`] does with the scene file's folder).
+    pub fn with_paths_from(mut self, dir: &Path) -> Scene {
+        let fix = |p: &mut String| {
+            let path = Path::new(p.as_str());
+            if path.is_relative() {
+                *p = dir.join(path).to_string_lossy().into_owned();
+            }
+        };
+        for w in &mut self.walls {
+            if let Some(stl) = &mut w.stl {
+                fix(&mut stl.path);
+            }
+        }
+        if let Some(read) = self.packing.as_mut().and_then(|p| p.read.as_mut()) {
+            fix(read);
+        }
+        self
     }
 
     /// The scene as pretty-printed JSON, which [`Scene::from_json`] reads back to an equal
@@ -733,7 +781,7 @@ impl Scene {
         ] {
             check_positive(field, v, "must be a positive number of seconds")?;
         }
-        let planes = self.planes(&material_id)?;
+        let (planes, walls) = self.planes(&material_id)?;
         let gravity = self.effective_gravity();
         check_finite_vec("gravity", gravity)?;
         if let Some(v) = self.impact_speed {
@@ -753,14 +801,19 @@ impl Scene {
         let rods = self.resolve_rods(&material_id)?;
         self.check_overlaps(&rods, &planes)?;
 
-        let mut world = RodWorld::with_settings(materials, self.dem.into());
+        let mut world = RodWorld::with_settings(materials.clone(), self.dem.into());
         world.set_gravity(vec3(gravity));
         if let Some(v) = self.impact_speed {
             world.set_impact_speed(v)?;
         }
-        for p in &planes {
+        let wall_planes = self.walls.iter().filter(|w| w.point.is_some()).count();
+        for p in &planes[..planes.len() - wall_planes] {
             world.insert_wall(WallBuilder::plane(p.point, p.normal, p.material))?;
         }
+        for w in walls {
+            world.insert_wall(w)?;
+        }
+        self.check_wall_overlaps(&rods, &world, planes.len() - wall_planes)?;
         let mut handles = Vec::with_capacity(rods.len());
         for r in &rods {
             let b = RodBuilder::new(r.shape.radius, r.shape.length, r.material)
@@ -771,6 +824,11 @@ impl Scene {
                 .fixed(r.fixed);
             handles.push(world.insert_rod(b)?);
         }
+        let mut fixed: Vec<bool> = rods.iter().map(|r| r.fixed).collect();
+        let added = self.insert_bulk_rods(&mut world)?;
+        handles.extend(added.handles);
+        fixed.extend(added.fixed);
+        let bulk = self.bulk_run(&materials, &mut world)?;
         let time_step = match self.time_step {
             TimeStep::Auto => world.use_auto_time_step()?,
             TimeStep::Seconds(dt) => {
@@ -802,7 +860,7 @@ impl Scene {
         Ok(BuiltScene {
             world,
             rods: handles,
-            fixed: rods.iter().map(|r| r.fixed).collect(),
+            fixed,
             time_step,
             warnings,
             chute: self.chute.as_ref().map(|c| ChuteInfo {
@@ -810,6 +868,7 @@ impl Scene {
                 length: c.length,
                 width: c.width,
             }),
+            bulk,
         })
     }
 
@@ -838,6 +897,10 @@ impl Scene {
                 MaterialSpec::Custom(props) => (*props).into(),
             };
             material.validate(&field)?;
+            let material = Material {
+                young_modulus: material.young_modulus * self.modulus_scale()?,
+                ..material
+            };
             set.insert(name, material)?;
         }
         if set.is_empty() {
@@ -887,10 +950,12 @@ impl Scene {
     }
 
     /// The chute, its side walls and the extra walls, checked.
+    /// The chute and its side walls, and the builders of `walls`; every plane among them is
+    /// in the first list too, for the start-up overlap check.
     fn planes(
         &self,
         material_id: &dyn Fn(&str, &str) -> Result<MaterialId, DemError>,
-    ) -> Result<Vec<Plane>, DemError> {
+    ) -> Result<(Vec<Plane>, Vec<WallBuilder>), DemError> {
         let mut planes = Vec::new();
         if let Some(c) = &self.chute {
             if !(c.angle_deg >= 0.0 && c.angle_deg < 90.0) {
@@ -929,19 +994,22 @@ impl Scene {
                 }
             }
         }
+        let mut builders = Vec::with_capacity(self.walls.len());
         for (i, w) in self.walls.iter().enumerate() {
             let field = format!("walls[{i}]");
-            check_finite_vec(&format!("{field}.point"), w.point)?;
-            let normal = check_direction(&format!("{field}.normal"), w.normal)?;
             let material = material_id(&format!("{field}.material"), &w.material)?;
-            planes.push(Plane {
-                what: field,
-                point: vec3(w.point),
-                normal,
-                material,
-            });
+            let (builder, plane) = w.builder(&field, material, None)?;
+            if let Some(p) = plane {
+                planes.push(Plane {
+                    what: field,
+                    point: p.point,
+                    normal: p.normal,
+                    material,
+                });
+            }
+            builders.push(builder);
         }
-        Ok(planes)
+        Ok((planes, builders))
     }
 
     /// The rods with their defaults filled in, checked one by one.
@@ -965,11 +1033,11 @@ impl Scene {
         if let Some(m) = &defaults.material {
             material_id("defaults.material", m)?;
         }
-        if self.rods.is_empty() {
+        if self.rods.is_empty() && !self.has_bulk_rods() {
             return Err(DemError::invalid(
                 "rods",
                 "[]",
-                "a scene needs at least one rod",
+                "a scene needs at least one rod (in rods, insert, pour or packing.read)",
             ));
         }
         let mut out = Vec::with_capacity(self.rods.len());
@@ -1046,6 +1114,42 @@ impl Scene {
             });
         }
         Ok(out)
+    }
+
+    /// No listed rod may start inside a box or mesh wall by more than
+    /// [`INITIAL_OVERLAP_TOLERANCE`] (planes are checked by [`Scene::check_overlaps`]).
+    /// `first` is the world index of `walls[0]` (the chute's planes come first).
+    fn check_wall_overlaps(
+        &self,
+        rods: &[ResolvedRod],
+        world: &RodWorld,
+        first: usize,
+    ) -> Result<(), DemError> {
+        let obstacles = crate::app::insert::world_obstacles(world);
+        for (i, r) in rods.iter().enumerate() {
+            let axis = RodAxis {
+                center: r.position,
+                axis: r.axis,
+                half_length: 0.5 * r.shape.length,
+                radius: r.shape.radius,
+            };
+            let inside = obstacles.iter().position(|o| {
+                !matches!(o, crate::app::insert::Obstacle::Plane { .. })
+                    && !o.is_clear(&axis, -INITIAL_OVERLAP_TOLERANCE)
+            });
+            if let Some(k) = inside {
+                return Err(DemError::invalid(
+                    format!("rods[{i}].position"),
+                    fmt_vec(self.rods[i].position),
+                    &format!(
+                        "rods[{i}] penetrates walls[{}] by more than \
+                         {INITIAL_OVERLAP_TOLERANCE:e} m",
+                        k.saturating_sub(first)
+                    ),
+                ));
+            }
+        }
+        Ok(())
     }
 
     /// No rod may start overlapping another rod, the chute or a wall by more than

@@ -20,6 +20,9 @@ use std::path::Path;
 #[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct SinkSpec {
+    /// A name for the output files (`sink_<name>.csv`); absent: `sink<index>`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub name: Option<String>,
     /// Rods whose centre is inside are removed.
     pub region: Region,
     /// Interval (s) at which the totals are sampled into the series; absent: no series.

@@ -307,6 +307,14 @@ impl Number {
         }
     }
 
+    fn smallest(&self) -> f64 {
+        match self {
+            Number::Fixed(v) => *v,
+            Number::Uniform(lo, _) => *lo,
+            Number::Choice(v, _) => v.iter().copied().fold(f64::INFINITY, f64::min),
+        }
+    }
+
     fn draw(&self, rng: &mut impl Rng) -> f64 {
         match self {
             Number::Fixed(v) => *v,
@@ -521,6 +529,24 @@ impl RodDistribution {
             radius: self.radius.largest(),
             length: self.length.largest(),
         }
+    }
+
+    /// The smallest and largest radius and length this distribution can draw, crossed, with
+    /// each of its materials: the kinds whose contacts bound the time step (every contact time
+    /// is monotonic in r and in L, see [`crate::RodWorld::time_step_report`]).
+    pub fn corner_kinds(&self) -> Vec<(RodShape, MaterialId)> {
+        let (r0, r1) = (self.radius.smallest(), self.radius.largest());
+        let (l0, l1) = (self.length.smallest(), self.length.largest());
+        let mut out = Vec::new();
+        for &m in &self.materials {
+            for (radius, length) in [(r0, l0), (r0, l1), (r1, l0), (r1, l1)] {
+                let kind = (RodShape { radius, length }, m);
+                if !out.contains(&kind) {
+                    out.push(kind);
+                }
+            }
+        }
+        out
     }
 
     /// Draws one rod's properties (the order is in the module doc).

@@ -3,11 +3,10 @@
 
 use crate::contact::geometry::RodAxis;
 use crate::error::DemError;
-use crate::wall::WallShape;
 use crate::world::RodWorld;
 use rapier3d_f64::math::{Pose, Rotation, Vector};
 use rapier3d_f64::parry::query;
-use rapier3d_f64::parry::shape::{Segment, SharedShape};
+use rapier3d_f64::parry::shape::{Segment, SharedShape, TypedShape};
 
 /// An obstacle, as written in scene files:
 ///
@@ -253,19 +252,22 @@ pub(crate) fn push_world_obstacles(world: &RodWorld, out: &mut Vec<Obstacle>) {
             continue;
         };
         let pose = *co.position();
-        match WallShape::of_collider(co) {
-            Some(WallShape::HalfSpace { normal }) => out.push(Obstacle::Plane {
+        // by the collider's shape type: [`WallShape::of_collider`] would rebuild a mesh's
+        // features at every call (a pour calls this at every step it has rods due)
+        match co.shape().as_typed_shape() {
+            TypedShape::HalfSpace(h) => out.push(Obstacle::Plane {
                 point: pose.translation,
-                normal: (pose.rotation * normal).normalize(),
+                normal: (pose.rotation * h.normal).normalize(),
             }),
-            Some(WallShape::Cuboid { half_extents }) => {
-                out.push(Obstacle::Box { pose, half_extents })
-            }
-            Some(WallShape::Mesh(_)) => out.push(Obstacle::Shape {
+            TypedShape::Cuboid(c) => out.push(Obstacle::Box {
+                pose,
+                half_extents: c.half_extents,
+            }),
+            TypedShape::TriMesh(_) => out.push(Obstacle::Shape {
                 pose,
                 shape: co.shared_shape().clone(),
             }),
-            None => {}
+            _ => {}
         }
     }
 }

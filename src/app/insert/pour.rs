@@ -163,6 +163,13 @@ impl Pourer {
         self.count
     }
 
+    /// The kinds of rod (shape, material) that bound the pour's step: every corner of its
+    /// (radius, length) range with every material it can draw (see
+    /// [`RodDistribution::corner_kinds`]).
+    pub fn kinds(&self) -> Vec<(crate::rod::RodShape, crate::material::MaterialId)> {
+        self.rods.corner_kinds()
+    }
+
     /// Rods inserted so far.
     pub fn poured(&self) -> u64 {
         self.next

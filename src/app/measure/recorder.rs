@@ -22,6 +22,9 @@ use std::path::Path;
 #[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct MeasureSpec {
+    /// A name for the output files (`measure_<name>.csv`); absent: `measure<index>`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub name: Option<String>,
     /// The region measured.
     pub region: Region,
     /// Sampling interval (s), > 0.

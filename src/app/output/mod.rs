@@ -18,7 +18,8 @@ pub use csv_out::{
     write_contacts_csv, write_trajectory_csv, ContactSample, RodSample, TRAJECTORY_HEADER,
 };
 pub use plot::{
-    palette, plot_lines, plot_panels, plot_snapshots, register_fonts, RodOutline, Series,
+    palette, plot_lines, plot_panels, plot_panels_own_y, plot_snapshots, register_fonts,
+    RodOutline, Series,
 };
 pub use vtk::{write_vtk_frame, write_vtk_series, RodPose};
 

@@ -682,6 +682,66 @@ pub fn plot_panels(
     })
 }
 
+/// Like [`plot_panels`], but each panel has its own y range and y label (`(title, y label,
+/// series)`): for quantities of different units side by side (a bulk measurement's volume
+/// fraction, coordination, order and energy against time).
+///
+/// Errors (nothing is written): as [`plot_panels`].
+pub fn plot_panels_own_y(
+    path: &Path,
+    title: &str,
+    x_label: &str,
+    panels: &[(String, String, Vec<Series>)],
+) -> Result<(), OutputError> {
+    let err = |m: String| plot_error(path, m);
+    register_fonts().map_err(err)?;
+    if panels.is_empty() {
+        return Err(err("no panels to plot".to_string()));
+    }
+    if panels.len() > MAX_PANELS {
+        return Err(err(format!(
+            "{} panels given, at most {MAX_PANELS} fit in one image",
+            panels.len()
+        )));
+    }
+    let layout = &PANEL_LAYOUT;
+    let rect = plot_rect(
+        (PANEL_WIDTH, PLOT_HEIGHT - TITLE_BAND - PANEL_TITLE_BAND),
+        layout,
+    );
+    let mut ranges = Vec::with_capacity(panels.len());
+    for (k, (name, _, series)) in panels.iter().enumerate() {
+        let [bx, by] = data_bounds(series, &format!("panel {k} ('{name}'): ")).map_err(err)?;
+        let xr = padded(bx, &format!("panel {k} x")).map_err(err)?;
+        let yr = padded(by, &format!("panel {k} y")).map_err(err)?;
+        let headroom = legend_headroom(series, rect, xr, yr).map_err(err)?;
+        ranges.push((xr, with_headroom(yr, headroom)));
+    }
+    let width = PANEL_WIDTH * panels.len() as u32;
+    write_atomic_png(path, |tmp| {
+        let root = BitMapBackend::new(tmp, (width, PLOT_HEIGHT)).into_drawing_area();
+        root.fill(&WHITE).map_err(draw_err)?;
+        let (band, body) = root.split_vertically(TITLE_BAND);
+        draw_band_title(&band, title, 28, true)?;
+        let cells = body.split_evenly((1, panels.len()));
+        for (k, ((name, y_label, series), cell)) in panels.iter().zip(&cells).enumerate() {
+            let (pband, pbody) = cell.split_vertically(PANEL_TITLE_BAND);
+            draw_line_panel(
+                &pband,
+                &pbody,
+                (name, 22, false),
+                x_label,
+                y_label,
+                ranges[k].0,
+                ranges[k].1,
+                series,
+                layout,
+            )?;
+        }
+        root.present().map_err(draw_err)
+    })
+}
+
 /// Outline of a stadium (rectangle with semicircular ends) around the segment
 /// `c ± h·a`, radius `r`, as a closed polygon.
 fn stadium(c: (f64, f64), a: (f64, f64), h: f64, r: f64) -> Vec<(f64, f64)> {
