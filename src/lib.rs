@@ -56,6 +56,7 @@
 #[cfg(feature = "app")]
 pub mod app;
 pub mod contact;
+pub mod energy;
 mod error;
 mod hooks;
 mod material;
@@ -68,6 +69,7 @@ pub mod timestep;
 pub mod wall;
 mod world;
 
+pub use energy::{EnergyBalance, EnergyLedger};
 pub use error::DemError;
 pub use hooks::{DemHooks, StockHooks};
 pub use material::{Material, MaterialId, MaterialSet, PairProperties};

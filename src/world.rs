@@ -437,6 +437,29 @@ impl RodWorld {
             .sum()
     }
 
+    /// The energy balance of the rods (see [`crate::energy`]): under the paper's laws at the
+    /// positions of the last step's contacts ([`RodWorld::contact_time`]), every term with
+    /// the dissipation integrated since the start; under rapier's contacts, only the kinetic
+    /// and gravitational terms, at [`RodWorld::time`] (what rapier's contacts dissipate is
+    /// the balance's drift).
+    pub fn energy(&self) -> crate::energy::EnergyBalance {
+        let mut balance = self.dem.energy(&self.physics.bodies, self.physics.gravity);
+        if self.model == ContactModel::Rapier {
+            balance.time = self.time;
+        }
+        balance
+    }
+
+    /// The time of the positions at which the last step's contacts were computed (s): one
+    /// step before [`RodWorld::time`] under the paper's laws (the forces of a step come from
+    /// the positions at its start), [`RodWorld::time`] under rapier's contacts.
+    pub fn contact_time(&self) -> f64 {
+        match self.model {
+            ContactModel::Paper if self.steps > 0 => self.dem.contact_time(),
+            _ => self.time,
+        }
+    }
+
     /// Elastic energy stored in the contacts of the last step (J).
     pub fn elastic_energy(&self) -> f64 {
         self.contacts()

@@ -170,10 +170,19 @@ pub struct ContactForces {
     pub normal_mass: f64,
     /// Elastic energy stored in the contact: normal, tangential and rolling springs (J).
     pub elastic_energy: f64,
+    /// The part of `elastic_energy` in the tangential (Mindlin) spring, `½ |F_s|²/k_t` (J).
+    pub tangential_energy: f64,
+    /// The part of `elastic_energy` in the rolling spring, `½ M_k²/k_r` (J).
+    pub rolling_energy: f64,
     /// Rate at which the normal dashpots take energy (W).
     pub normal_dissipation: f64,
     /// Rate at which friction and the tangential and rolling dashpots take energy (W).
     pub tangential_dissipation: f64,
+    /// Power the tangential force takes from the bodies, `-F_t·v_t` with the slip at the
+    /// positions' time (W): what friction dissipates plus what the tangential spring stores.
+    pub tangential_power: f64,
+    /// Power the rolling torque takes from the bodies, `-M_r ω_r` at the positions' time (W).
+    pub rolling_power: f64,
 }
 
 /// The loaded spots of a contact, at most four: the line's two Gauss points, then the points.
@@ -373,6 +382,9 @@ pub fn contact_forces(
     let mut tangential_dissipation =
         -tangential.force.dot(slip_now) - (tangential.stored_energy - stored_before) / dt;
 
+    let (tangential_energy, tangential_power) =
+        (tangential.stored_energy, -tangential.force.dot(slip_now));
+    let (mut rolling_energy, mut rolling_power) = (0.0, 0.0);
     let mut rolling_torque = Vector::ZERO;
     match rolling {
         Some(axis) if pair.rolling_friction > 0.0 => {
@@ -398,7 +410,9 @@ pub fn contact_forces(
             let (torque, stored) = rolling_resistance(&roll, &mut state.rolling_torque);
             rolling_torque = torque;
             elastic_energy += stored;
-            tangential_dissipation += -torque.dot(u) * roll.rate_now - (stored - before) / dt;
+            rolling_energy = stored;
+            rolling_power = -torque.dot(u) * roll.rate_now;
+            tangential_dissipation += rolling_power - (stored - before) / dt;
         }
         _ => state.rolling_torque = Vector::ZERO,
     }
@@ -424,7 +438,11 @@ pub fn contact_forces(
         approach_speed: approach_now,
         normal_mass,
         elastic_energy,
+        tangential_energy,
+        rolling_energy,
         normal_dissipation,
         tangential_dissipation,
+        tangential_power,
+        rolling_power,
     })
 }

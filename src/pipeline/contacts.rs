@@ -66,6 +66,12 @@ impl ContactStage {
             .add_rod([axis.point(-axis.half_length), axis.point(axis.half_length)]);
     }
 
+    /// Rod `i`'s velocities (linear, angular) as the last call read them: the half step
+    /// before the positions of its contacts (for the energy ledger's kinetic energy).
+    pub fn previous_velocity(&self, i: usize) -> (Vector, Vector) {
+        self.previous_velocity[i]
+    }
+
     /// Takes rod `index` out: it is absent from the next list build (forced now) and from the
     /// last step's records.
     pub fn remove_rod(&mut self, index: usize) {

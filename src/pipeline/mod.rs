@@ -18,6 +18,7 @@ use crate::contact::geometry::RodAxis;
 use crate::contact::{
     ContactEnd, ContactForces, ContactPattern, Junctions, LineLaw, PairConstants,
 };
+use crate::energy::{rod_energy, EnergyBalance, EnergyLedger};
 use crate::error::DemError;
 use crate::hooks::{DemHooks, StockHooks};
 use crate::material::{MaterialId, MaterialSet};
@@ -203,6 +204,7 @@ pub struct DemPipeline {
     stage: contacts::ContactStage,
     smallest_radius: f64,
     stock_groups: bool,
+    ledger: EnergyLedger,
 }
 
 impl DemPipeline {
@@ -224,6 +226,7 @@ impl DemPipeline {
             stage: contacts::ContactStage::default(),
             smallest_radius: f64::INFINITY,
             stock_groups: false,
+            ledger: EnergyLedger::default(),
         }
     }
 
@@ -291,6 +294,11 @@ impl DemPipeline {
         };
         // the body's mass now, not at rapier's next step (apps read it before stepping)
         bodies[body].recompute_mass_properties_from_colliders(colliders);
+        let rb = &bodies[body];
+        if rb.is_dynamic() {
+            let (translational, rotational, moment) = rod_energy(rb, (rod.linvel, rod.angvel), 0.0);
+            self.ledger.insert(translational + rotational, moment);
+        }
         let index = self.rods.len();
         let handle = RodHandle {
             body,
@@ -454,6 +462,12 @@ impl DemPipeline {
                     "is not a rod of this pipeline",
                 ))
             }
+        }
+        if let Some(rb) = bodies.get(rod.body).filter(|b| b.is_dynamic()) {
+            let previous = self.previous_velocity(rod.index, rb);
+            let (translational, rotational, moment) =
+                rod_energy(rb, previous, self.ledger.time_step());
+            self.ledger.remove(translational + rotational, moment);
         }
         bodies.remove(
             rod.body,
@@ -643,5 +657,57 @@ impl DemPipeline {
         };
         self.stage
             .run(ctx, skin, source, proxies, bodies, colliders, narrow_phase);
+        self.ledger
+            .record_step(&self.stage.records, bodies, params.dt);
+    }
+
+    /// The energy ledger: dissipation and wall work integrated over the steps.
+    pub fn energy_ledger(&self) -> &EnergyLedger {
+        &self.ledger
+    }
+
+    /// The time of the positions the last [`DemPipeline::apply_forces`] computed its contacts
+    /// at (s), counted from the first call.
+    pub fn contact_time(&self) -> f64 {
+        self.ledger.time()
+    }
+
+    /// The energy balance at the positions of the last [`DemPipeline::apply_forces`], in
+    /// `gravity` (m/s²): call it after rapier's step (see [`crate::energy`] for the terms and
+    /// why they close). Costs a pass over the rods and the last step's contacts.
+    pub fn energy(&self, bodies: &RigidBodySet, gravity: Vector) -> EnergyBalance {
+        let mut balance = EnergyBalance::default();
+        let dt = self.ledger.time_step();
+        for rod in self.rods.iter().filter(|r| !r.removed) {
+            let Some(rb) = bodies.get(rod.handle.body).filter(|b| b.is_dynamic()) else {
+                continue;
+            };
+            let previous = self.previous_velocity(rod.handle.index, rb);
+            let (translational, rotational, moment) = rod_energy(rb, previous, dt);
+            balance.translational += translational;
+            balance.rotational += rotational;
+            balance.gravitational -= gravity.dot(moment);
+        }
+        for c in &self.stage.records {
+            let f = &c.forces;
+            balance.tangential_elastic += f.tangential_energy;
+            balance.rolling_elastic += f.rolling_energy;
+            balance.normal_elastic += f.elastic_energy - f.tangential_energy - f.rolling_energy;
+        }
+        self.ledger.fill(&mut balance, gravity);
+        balance
+    }
+
+    /// A rod's velocities before the last step, or its own before the first.
+    fn previous_velocity(
+        &self,
+        index: usize,
+        rb: &rapier3d_f64::dynamics::RigidBody,
+    ) -> (Vector, Vector) {
+        if self.ledger.steps() > 0 {
+            self.stage.previous_velocity(index)
+        } else {
+            (rb.linvel(), rb.angvel())
+        }
     }
 }
