@@ -59,6 +59,7 @@ pub mod contact;
 pub mod energy;
 mod error;
 mod hooks;
+pub mod impacts;
 mod material;
 pub mod neighbors;
 mod pipeline;
@@ -72,6 +73,7 @@ mod world;
 pub use energy::{EnergyBalance, EnergyLedger};
 pub use error::DemError;
 pub use hooks::{DemHooks, StockHooks};
+pub use impacts::{Impact, ImpactLog};
 pub use material::{Material, MaterialId, MaterialSet, PairProperties};
 pub use pipeline::{
     CandidateSource, ContactOther, ContactRecord, DemPipeline, DemSettings, RodHandle, WallHandle,
