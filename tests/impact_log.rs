@@ -153,7 +153,7 @@ fn a_resting_rod_is_one_open_contact_and_bodies_apart_leave_nothing() {
         (0, Partner::Wall(0), false)
     );
     // it starts touching at zero overlap, so its contact begins at the second step
-    assert!(rest.steps + 1 >= steps && rest.ended == false, "{rest:?}");
+    assert!(rest.steps + 1 >= steps && !rest.ended, "{rest:?}");
     assert!(
         rest.patterns.contains(ContactPattern::CylinderWall),
         "{rest:?}"
