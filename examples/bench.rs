@@ -19,6 +19,10 @@
 //!
 //! `cargo run --release --example bench [-- [--reps N] [--narrow-phase] N...]`
 //! (default sizes 1000 10000 50000 100000, 3 repetitions)
+//!
+//! `cargo run --release --example bench -- --parallel [--reps N] N...` times the contact stage
+//! serial against parallel (rayon's pool, all cores; `RAYON_NUM_THREADS` sets it) on the
+//! same worlds, interleaved, for the gas and the packed bed.
 
 use rapier_rods::prelude::*;
 use std::time::Instant;
@@ -130,7 +134,10 @@ fn rows_on_floor(n: usize, narrow_phase: bool, packed: bool, pitch: f64, sink: f
     let upper = R + ((2.0 * R).powi(2) - (0.5 * pitch).powi(2)).sqrt();
     // whole columns of 50 below, with room for the rest in their 49 grooves each
     let lower_count = if packed {
-        (1..).map(|c| 50 * c).find(|&l| l + l / 50 * 49 >= n).unwrap()
+        (1..)
+            .map(|c| 50 * c)
+            .find(|&l| l + l / 50 * 49 >= n)
+            .unwrap()
     } else {
         n
     };
@@ -274,7 +281,10 @@ fn main() {
                         .map(|(i, r)| (i, w.physics.bodies[r.0.body].linvel().length()))
                         .fold((0, 0.0), |a, b| if b.1 > a.1 { b } else { a });
                     let p = w.physics.bodies[w.dem.rods().nth(i).unwrap().0.body].translation();
-                    println!("step {k}: fastest rod {i} at {v:.3e} m/s, at {p:?}; {} contacts", w.contacts().len());
+                    println!(
+                        "step {k}: fastest rod {i} at {v:.3e} m/s, at {p:?}; {} contacts",
+                        w.contacts().len()
+                    );
                 }
             }
             return;
@@ -283,10 +293,12 @@ fn main() {
         println!("{} µs/step (DEM {} µs)", t.step * 1e6, t.dem * 1e6);
         return;
     }
+    let mut parallel = false;
     while let Some(a) = args.next() {
         match a.as_str() {
             "--reps" => reps = args.next().and_then(|s| s.parse().ok()).unwrap_or(3),
             "--narrow-phase" => narrow_phase = true,
+            "--parallel" => parallel = true,
             s => match s.parse() {
                 Ok(n) => sizes.push(n),
                 Err(_) => {
@@ -298,6 +310,9 @@ fn main() {
     }
     if sizes.is_empty() {
         sizes = vec![1000, 10_000, 50_000, 100_000];
+    }
+    if parallel {
+        return parallel_table(&sizes, reps);
     }
     println!(
         "candidates: {}; {reps} repetitions, interleaved; median (min-max) of rod-steps per second\n",
@@ -348,6 +363,43 @@ fn main() {
                 median(ratio.clone()),
                 ratio.iter().copied().fold(f64::INFINITY, f64::min),
                 ratio.iter().copied().fold(0.0, f64::max),
+            );
+        }
+    }
+}
+
+/// The contact stage serial against parallel on the same worlds, interleaved: DEM stage time
+/// per step and the whole step.
+fn parallel_table(sizes: &[usize], reps: usize) {
+    println!(
+        "threads: {}; {reps} repetitions, interleaved; medians\n",
+        rayon::current_num_threads()
+    );
+    println!("| scene | rods | pairs listed | DEM stage serial µs/step | parallel µs/step | stage speed-up | step speed-up |");
+    println!("|---|---:|---:|---:|---:|---:|---:|");
+    for &n in sizes {
+        for (name, mut w) in [("gas", gas(n, false)), ("packed", bed(n, false, true))] {
+            for _ in 0..100 {
+                w.step();
+            }
+            let steps = (3_000_000 / n).clamp(30, 3000);
+            let (mut serial, mut parallel) = (Vec::new(), Vec::new());
+            for _ in 0..reps {
+                w.dem.set_parallel_pairs(usize::MAX);
+                serial.push(time_dem(&mut w, steps));
+                w.dem.set_parallel_pairs(0);
+                parallel.push(time_dem(&mut w, steps));
+            }
+            let med = |v: &[Timing], f: fn(&Timing) -> f64| median(v.iter().map(f).collect());
+            let (ds, dp) = (med(&serial, |t| t.dem), med(&parallel, |t| t.dem));
+            let (ss, sp) = (med(&serial, |t| t.step), med(&parallel, |t| t.step));
+            println!(
+                "| {name} | {n} | {} | {:.1} | {:.1} | {:.2} | {:.2} |",
+                w.dem.neighbor_pairs(),
+                ds * 1e6,
+                dp * 1e6,
+                ds / dp,
+                ss / sp
             );
         }
     }

@@ -77,7 +77,7 @@ pub use impacts::{Impact, ImpactLog};
 pub use material::{Material, MaterialId, MaterialSet, PairProperties};
 pub use pipeline::{
     CandidateSource, ContactOther, ContactRecord, DemPipeline, DemSettings, RodHandle, WallHandle,
-    DEM_GROUP,
+    DEFAULT_PARALLEL_PAIRS, DEM_GROUP,
 };
 pub use rod::{RodBuilder, RodShape};
 pub use timestep::PatternLaw;

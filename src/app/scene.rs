@@ -562,6 +562,10 @@ pub struct DemSpec {
     /// Skin of the neighbour list (m), > 0; absent: a quarter of the smallest rod radius.
     #[serde(default, alias = "margin", skip_serializing_if = "Option::is_none")]
     pub skin: Option<f64>,
+    /// Listed pairs from which the contact stage runs on all cores (a build with the feature
+    /// `parallel` only; the results are the same bits); absent: 4096.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub parallel_pairs: Option<usize>,
 }
 
 impl From<DemSpec> for DemSettings {
@@ -572,6 +576,9 @@ impl From<DemSpec> for DemSettings {
             junctions: d.junctions,
             candidates: d.candidates,
             skin: d.skin,
+            parallel_pairs: d
+                .parallel_pairs
+                .unwrap_or(crate::pipeline::DEFAULT_PARALLEL_PAIRS),
         }
     }
 }

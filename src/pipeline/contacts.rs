@@ -8,7 +8,7 @@ use crate::contact::stiffness::line_fit_half_width;
 use crate::contact::{
     contact_forces, ContactState, Kinematics, LawSettings, PairConstants, RollingAxis,
 };
-use crate::neighbors::{ListedWall, NeighborList, RodsView};
+use crate::neighbors::{ListedWall, NeighborList, RodPair, RodsView, WallPair};
 use crate::registry::{EntityKind, Registry};
 use rapier3d_f64::dynamics::{RigidBody, RigidBodySet};
 use rapier3d_f64::geometry::{ColliderSet, NarrowPhase};
@@ -22,6 +22,9 @@ pub(crate) struct StageContext<'a> {
     pub materials: usize,
     pub registry: &'a Registry,
     pub settings: LawSettings,
+    /// Listed pairs from which the stage runs in parallel (see [`super::DemSettings`]).
+    #[cfg_attr(not(feature = "parallel"), allow(dead_code))]
+    pub parallel_pairs: usize,
 }
 
 /// The stage's buffers, one entry per rod or wall, kept between steps.
@@ -49,6 +52,11 @@ pub(crate) struct ContactStage {
     /// computed), `rod × materials + material`: constant, so computed once.
     wall_springs: Vec<f64>,
     pub proxies: super::proxies::Proxies,
+    /// The parallel path's per-pair results, kept between steps.
+    #[cfg(feature = "parallel")]
+    rod_outcomes: Vec<Option<Outcome>>,
+    #[cfg(feature = "parallel")]
+    wall_outcomes: Vec<(Option<Outcome>, f64)>,
 }
 
 impl ContactStage {
@@ -240,7 +248,15 @@ impl ContactStage {
         }
     }
 
+    /// The rod-rod pairs' contacts and forces: serially, or on rayon's pool when the list
+    /// holds at least `parallel_pairs` pairs (feature `parallel`). Both give the same bits:
+    /// each pair's forces depend only on its own state and the bodies, and they are added
+    /// onto the rods in the list's order either way.
     fn rod_contacts(&mut self, ctx: &StageContext, bodies: &RigidBodySet) {
+        #[cfg(feature = "parallel")]
+        if self.list.rod_pairs().len() >= ctx.parallel_pairs {
+            return self.rod_contacts_parallel(ctx, bodies);
+        }
         let ContactStage {
             list,
             records,
@@ -254,62 +270,41 @@ impl ContactStage {
             ..
         } = self;
         for pair in list.rod_pairs_mut() {
+            let Some(touch) = rod_pair_touch(pair, ctx, axes, present) else {
+                pair.state = ContactState::default();
+                continue;
+            };
             let (i, j) = (pair.i as usize, pair.j as usize);
-            let (a, b) = (&axes[i], &axes[j]);
-            let reach = a.half_length + a.radius + b.half_length + b.radius;
-            if !(present[i] && present[j])
-                || (a.center - b.center).length_squared() >= reach * reach
-            {
-                pair.state = ContactState::default();
+            if !(cache_kinematics(
+                kin,
+                kin_step,
+                *step,
+                i,
+                &ctx.rods[i],
+                bodies,
+                previous_velocity,
+            ) && cache_kinematics(
+                kin,
+                kin_step,
+                *step,
+                j,
+                &ctx.rods[j],
+                bodies,
+                previous_velocity,
+            )) {
                 continue;
             }
-            let (ri, rj) = (&ctx.rods[i], &ctx.rods[j]);
-            let constants = &ctx.constants[ri.material.0 * ctx.materials + rj.material.0];
-            let reduced = a.radius * b.radius / (a.radius + b.radius);
-            let width = line_fit_half_width(reduced, constants.e_star, ctx.settings.line_law);
-            let Some(contact) = rod_rod_contact(a, b, ctx.settings.junctions, width) else {
-                pair.state = ContactState::default();
-                continue;
-            };
-            if !(cache_kinematics(kin, kin_step, *step, i, ri, bodies, previous_velocity)
-                && cache_kinematics(kin, kin_step, *step, j, rj, bodies, previous_velocity))
-            {
-                continue;
+            if let Some(outcome) = rod_pair_forces(pair, &touch, ctx, axes, kin) {
+                add_rod_outcome(pair, &outcome, ctx, accumulated, records);
             }
-            let (ki, kj) = (&kin[i], &kin[j]);
-            let rolling = (constants.rolling_friction > 0.0)
-                .then(|| RollingAxis::of(a.axis, Some(b.axis), contact.normal, reduced))
-                .flatten();
-            let age = pair.state.steps;
-            let Some(forces) = contact_forces(
-                &contact,
-                ki,
-                kj,
-                constants,
-                &ctx.settings,
-                rolling,
-                &mut pair.state,
-            ) else {
-                pair.state = ContactState::default();
-                continue;
-            };
-            pair.state.steps = age.saturating_add(1);
-            accumulate(accumulated, i, &forces, true);
-            accumulate(accumulated, j, &forces, false);
-            records.push(ContactRecord {
-                collider1: ri.handle.collider,
-                collider2: rj.handle.collider,
-                body1: ri.handle.body,
-                body2: Some(rj.handle.body),
-                rod1: pair.i,
-                other: ContactOther::Rod(pair.j),
-                age,
-                forces,
-            });
         }
     }
 
     fn wall_contacts(&mut self, ctx: &StageContext, bodies: &RigidBodySet) {
+        #[cfg(feature = "parallel")]
+        if self.list.wall_pairs().len() >= ctx.parallel_pairs {
+            return self.wall_contacts_parallel(ctx, bodies);
+        }
         let ContactStage {
             list,
             records,
@@ -325,65 +320,134 @@ impl ContactStage {
             ..
         } = self;
         for pair in list.wall_pairs_mut() {
-            let (i, w) = (pair.rod as usize, pair.wall as usize);
-            let wall = &ctx.walls[w];
-            let rod = &ctx.rods[i];
-            let axis = &axes[i];
-            let pose = &wall_poses[w];
-            let constants = &ctx.constants[rod.material.0 * ctx.materials + wall.material.0];
-            let width = line_fit_half_width(axis.radius, constants.e_star, ctx.settings.line_law);
-            let contact = if present[i] {
-                wall.world.contact(pair.feature, axis, width)
-            } else {
-                None
-            };
-            let Some(mut contact) = contact else {
+            let i = pair.rod as usize;
+            let spring = wall_springs[i * ctx.materials + ctx.walls[pair.wall as usize].material.0];
+            let Some((contact, spring)) = wall_pair_touch(pair, ctx, axes, present, spring) else {
                 pair.state = ContactState::default();
                 continue;
             };
-            if let Some(line) = &mut contact.line {
-                let cell = &mut wall_springs[i * ctx.materials + wall.material.0];
-                if cell.is_nan() {
-                    *cell = wall_line_spring(ctx.settings.line_law, line, constants.e_star);
+            if !cache_kinematics(
+                kin,
+                kin_step,
+                *step,
+                i,
+                &ctx.rods[i],
+                bodies,
+                previous_velocity,
+            ) {
+                continue;
+            }
+            let outcome = wall_pair_forces(pair, &contact, ctx, axes, wall_poses, kin, bodies);
+            store_spring(wall_springs, ctx, pair, spring);
+            if let Some(outcome) = outcome {
+                add_wall_outcome(pair, &outcome, ctx, accumulated, records);
+            }
+        }
+    }
+
+    /// Every present rod's kinematics for this step (the parallel path reads them shared).
+    #[cfg(feature = "parallel")]
+    fn cache_all_kinematics(&mut self, rods: &[RodEntry], bodies: &RigidBodySet) {
+        for (i, rod) in rods.iter().enumerate() {
+            if self.present[i] {
+                cache_kinematics(
+                    &mut self.kinematics,
+                    &mut self.kinematics_step,
+                    self.step,
+                    i,
+                    rod,
+                    bodies,
+                    &self.previous_velocity,
+                );
+            }
+        }
+    }
+
+    #[cfg(feature = "parallel")]
+    fn rod_contacts_parallel(&mut self, ctx: &StageContext, bodies: &RigidBodySet) {
+        use rayon::prelude::*;
+        self.cache_all_kinematics(ctx.rods, bodies);
+        let ContactStage {
+            list,
+            records,
+            axes,
+            accumulated,
+            present,
+            kinematics: kin,
+            kinematics_step: kin_step,
+            step,
+            rod_outcomes,
+            ..
+        } = self;
+        let pairs = list.rod_pairs_mut();
+        rod_outcomes.resize(pairs.len(), None);
+        let (axes, present, kin, kin_step, step) = (&*axes, &*present, &*kin, &*kin_step, *step);
+        pairs
+            .par_iter_mut()
+            .zip(rod_outcomes.par_iter_mut())
+            .with_min_len(PARALLEL_CHUNK)
+            .for_each(|(pair, out)| {
+                *out = None;
+                let Some(touch) = rod_pair_touch(pair, ctx, axes, present) else {
+                    pair.state = ContactState::default();
+                    return;
+                };
+                if kin_step[pair.i as usize] == step && kin_step[pair.j as usize] == step {
+                    *out = rod_pair_forces(pair, &touch, ctx, axes, kin);
                 }
-                line.spring_per_length = Some(*cell);
-            }
-            if !cache_kinematics(kin, kin_step, *step, i, rod, bodies, previous_velocity) {
-                continue;
-            }
-            let kr = &kin[i];
-            let kw = match wall.handle.body.and_then(|b| bodies.get(b)) {
-                Some(body) => kinematics(body, (body.linvel(), body.angvel())),
-                None => Kinematics::immovable(pose.translation),
-            };
-            let rolling = (constants.rolling_friction > 0.0)
-                .then(|| RollingAxis::of(axis.axis, None, contact.normal, axis.radius))
-                .flatten();
-            let age = pair.state.steps;
-            let Some(forces) = contact_forces(
-                &contact,
-                kr,
-                &kw,
-                constants,
-                &ctx.settings,
-                rolling,
-                &mut pair.state,
-            ) else {
-                pair.state = ContactState::default();
-                continue;
-            };
-            pair.state.steps = age.saturating_add(1);
-            accumulate(accumulated, i, &forces, true);
-            records.push(ContactRecord {
-                collider1: rod.handle.collider,
-                collider2: wall.handle.collider,
-                body1: rod.handle.body,
-                body2: wall.handle.body,
-                rod1: pair.rod,
-                other: ContactOther::Wall(pair.wall, pair.feature),
-                age,
-                forces,
             });
+        for (pair, out) in pairs.iter().zip(rod_outcomes.iter()) {
+            if let Some(outcome) = out {
+                add_rod_outcome(pair, outcome, ctx, accumulated, records);
+            }
+        }
+    }
+
+    #[cfg(feature = "parallel")]
+    fn wall_contacts_parallel(&mut self, ctx: &StageContext, bodies: &RigidBodySet) {
+        use rayon::prelude::*;
+        self.cache_all_kinematics(ctx.rods, bodies);
+        let ContactStage {
+            list,
+            records,
+            axes,
+            accumulated,
+            present,
+            wall_poses,
+            kinematics: kin,
+            kinematics_step: kin_step,
+            step,
+            wall_springs,
+            wall_outcomes,
+            ..
+        } = self;
+        let pairs = list.wall_pairs_mut();
+        wall_outcomes.resize(pairs.len(), (None, f64::NAN));
+        let (axes, present, kin, kin_step, step) = (&*axes, &*present, &*kin, &*kin_step, *step);
+        let (springs, poses) = (&*wall_springs, &*wall_poses);
+        pairs
+            .par_iter_mut()
+            .zip(wall_outcomes.par_iter_mut())
+            .with_min_len(PARALLEL_CHUNK)
+            .for_each(|(pair, out)| {
+                *out = (None, f64::NAN);
+                let i = pair.rod as usize;
+                let cell = springs[i * ctx.materials + ctx.walls[pair.wall as usize].material.0];
+                let Some((contact, spring)) = wall_pair_touch(pair, ctx, axes, present, cell)
+                else {
+                    pair.state = ContactState::default();
+                    return;
+                };
+                if kin_step[i] == step {
+                    let forces = wall_pair_forces(pair, &contact, ctx, axes, poses, kin, bodies);
+                    *out = (forces, spring);
+                }
+            });
+        for (pair, (out, spring)) in pairs.iter().zip(wall_outcomes.iter()) {
+            store_spring(wall_springs, ctx, pair, *spring);
+            if let Some(outcome) = out {
+                add_wall_outcome(pair, outcome, ctx, accumulated, records);
+            }
         }
     }
 
@@ -428,6 +492,197 @@ fn accumulate(
         acc.0 -= forces.force;
         acc.1 += forces.torque2;
     }
+}
+
+/// Pairs per rayon task: enough work per task that scheduling costs little.
+#[cfg(feature = "parallel")]
+const PARALLEL_CHUNK: usize = 256;
+
+/// A pair's forces this step, and its age before the step.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Outcome {
+    age: u32,
+    forces: crate::contact::ContactForces,
+}
+
+/// What two listed rods touch with, if they touch: the typed contact and the reduced radius.
+fn rod_pair_touch(
+    pair: &RodPair,
+    ctx: &StageContext,
+    axes: &[RodAxis],
+    present: &[bool],
+) -> Option<(crate::contact::Contact, f64)> {
+    let (i, j) = (pair.i as usize, pair.j as usize);
+    let (a, b) = (&axes[i], &axes[j]);
+    let reach = a.half_length + a.radius + b.half_length + b.radius;
+    if !(present[i] && present[j]) || (a.center - b.center).length_squared() >= reach * reach {
+        return None;
+    }
+    let constants = rod_pair_constants(pair, ctx);
+    let reduced = a.radius * b.radius / (a.radius + b.radius);
+    let width = line_fit_half_width(reduced, constants.e_star, ctx.settings.line_law);
+    rod_rod_contact(a, b, ctx.settings.junctions, width).map(|contact| (contact, reduced))
+}
+
+fn rod_pair_constants<'a>(pair: &RodPair, ctx: &StageContext<'a>) -> &'a PairConstants {
+    let (ri, rj) = (&ctx.rods[pair.i as usize], &ctx.rods[pair.j as usize]);
+    &ctx.constants[ri.material.0 * ctx.materials + rj.material.0]
+}
+
+/// The forces of two touching rods, updating the pair's state (reset if the law finds no
+/// force).
+fn rod_pair_forces(
+    pair: &mut RodPair,
+    (contact, reduced): &(crate::contact::Contact, f64),
+    ctx: &StageContext,
+    axes: &[RodAxis],
+    kin: &[Kinematics],
+) -> Option<Outcome> {
+    let (i, j) = (pair.i as usize, pair.j as usize);
+    let constants = rod_pair_constants(pair, ctx);
+    let rolling = (constants.rolling_friction > 0.0)
+        .then(|| RollingAxis::of(axes[i].axis, Some(axes[j].axis), contact.normal, *reduced))
+        .flatten();
+    let age = pair.state.steps;
+    let forces = contact_forces(
+        contact,
+        &kin[i],
+        &kin[j],
+        constants,
+        &ctx.settings,
+        rolling,
+        &mut pair.state,
+    );
+    let Some(forces) = forces else {
+        pair.state = ContactState::default();
+        return None;
+    };
+    pair.state.steps = age.saturating_add(1);
+    Some(Outcome { age, forces })
+}
+
+fn add_rod_outcome(
+    pair: &RodPair,
+    outcome: &Outcome,
+    ctx: &StageContext,
+    accumulated: &mut [(Vector, Vector)],
+    records: &mut Vec<ContactRecord>,
+) {
+    let (ri, rj) = (&ctx.rods[pair.i as usize], &ctx.rods[pair.j as usize]);
+    accumulate(accumulated, pair.i as usize, &outcome.forces, true);
+    accumulate(accumulated, pair.j as usize, &outcome.forces, false);
+    records.push(ContactRecord {
+        collider1: ri.handle.collider,
+        collider2: rj.handle.collider,
+        body1: ri.handle.body,
+        body2: Some(rj.handle.body),
+        rod1: pair.i,
+        other: ContactOther::Rod(pair.j),
+        age: outcome.age,
+        forces: outcome.forces,
+    });
+}
+
+/// What a listed rod touches a wall's feature with, if it does, with the line spring per unit
+/// length it used (`spring`, the cached value, or the one computed now if that was NaN).
+fn wall_pair_touch(
+    pair: &WallPair,
+    ctx: &StageContext,
+    axes: &[RodAxis],
+    present: &[bool],
+    spring: f64,
+) -> Option<(crate::contact::Contact, f64)> {
+    let i = pair.rod as usize;
+    if !present[i] {
+        return None;
+    }
+    let constants = wall_pair_constants(pair, ctx);
+    let width = line_fit_half_width(axes[i].radius, constants.e_star, ctx.settings.line_law);
+    let wall = &ctx.walls[pair.wall as usize];
+    let mut contact = wall.world.contact(pair.feature, &axes[i], width)?;
+    let mut used = spring;
+    if let Some(line) = &mut contact.line {
+        if used.is_nan() {
+            used = wall_line_spring(ctx.settings.line_law, line, constants.e_star);
+        }
+        line.spring_per_length = Some(used);
+    }
+    Some((contact, used))
+}
+
+fn wall_pair_constants<'a>(pair: &WallPair, ctx: &StageContext<'a>) -> &'a PairConstants {
+    let rod = &ctx.rods[pair.rod as usize];
+    let wall = &ctx.walls[pair.wall as usize];
+    &ctx.constants[rod.material.0 * ctx.materials + wall.material.0]
+}
+
+/// Keeps a line spring computed this step for the pair's rod and wall material.
+fn store_spring(springs: &mut [f64], ctx: &StageContext, pair: &WallPair, spring: f64) {
+    let cell =
+        &mut springs[pair.rod as usize * ctx.materials + ctx.walls[pair.wall as usize].material.0];
+    if cell.is_nan() {
+        *cell = spring;
+    }
+}
+
+/// The forces of a rod touching a wall, updating the pair's state.
+fn wall_pair_forces(
+    pair: &mut WallPair,
+    contact: &crate::contact::Contact,
+    ctx: &StageContext,
+    axes: &[RodAxis],
+    wall_poses: &[Pose],
+    kin: &[Kinematics],
+    bodies: &RigidBodySet,
+) -> Option<Outcome> {
+    let (i, w) = (pair.rod as usize, pair.wall as usize);
+    let wall = &ctx.walls[w];
+    let constants = wall_pair_constants(pair, ctx);
+    let kw = match wall.handle.body.and_then(|b| bodies.get(b)) {
+        Some(body) => kinematics(body, (body.linvel(), body.angvel())),
+        None => Kinematics::immovable(wall_poses[w].translation),
+    };
+    let rolling = (constants.rolling_friction > 0.0)
+        .then(|| RollingAxis::of(axes[i].axis, None, contact.normal, axes[i].radius))
+        .flatten();
+    let age = pair.state.steps;
+    let forces = contact_forces(
+        contact,
+        &kin[i],
+        &kw,
+        constants,
+        &ctx.settings,
+        rolling,
+        &mut pair.state,
+    );
+    let Some(forces) = forces else {
+        pair.state = ContactState::default();
+        return None;
+    };
+    pair.state.steps = age.saturating_add(1);
+    Some(Outcome { age, forces })
+}
+
+fn add_wall_outcome(
+    pair: &WallPair,
+    outcome: &Outcome,
+    ctx: &StageContext,
+    accumulated: &mut [(Vector, Vector)],
+    records: &mut Vec<ContactRecord>,
+) {
+    let rod = &ctx.rods[pair.rod as usize];
+    let wall = &ctx.walls[pair.wall as usize];
+    accumulate(accumulated, pair.rod as usize, &outcome.forces, true);
+    records.push(ContactRecord {
+        collider1: rod.handle.collider,
+        collider2: wall.handle.collider,
+        body1: rod.handle.body,
+        body2: wall.handle.body,
+        rod1: pair.rod,
+        other: ContactOther::Wall(pair.wall, pair.feature),
+        age: outcome.age,
+        forces: outcome.forces,
+    });
 }
 
 impl ListedWall for WallEntry {

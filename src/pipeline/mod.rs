@@ -98,6 +98,21 @@ pub struct DemSettings {
     /// radius, set when the first rod is inserted.
     #[serde(default, alias = "margin")]
     pub skin: Option<f64>,
+    /// Listed pairs (rod-rod, or rod-wall) from which the contact stage evaluates them on
+    /// rayon's thread pool, with the crate's feature `parallel`; ignored without it. The
+    /// forces are the same bits for any thread count: each pair's law runs on its own state,
+    /// and the forces are added onto the rods in the list's order. Default
+    /// [`DEFAULT_PARALLEL_PAIRS`].
+    #[serde(default = "default_parallel_pairs")]
+    pub parallel_pairs: usize,
+}
+
+/// Default of [`DemSettings::parallel_pairs`]: below this many pairs a step's contacts take
+/// less time than waking the pool costs (measured on 2 cores, see the README's Performance).
+pub const DEFAULT_PARALLEL_PAIRS: usize = 4096;
+
+fn default_parallel_pairs() -> usize {
+    DEFAULT_PARALLEL_PAIRS
 }
 
 impl Default for DemSettings {
@@ -108,6 +123,7 @@ impl Default for DemSettings {
             junctions: Junctions::default(),
             candidates: CandidateSource::default(),
             skin: None,
+            parallel_pairs: DEFAULT_PARALLEL_PAIRS,
         }
     }
 }
@@ -238,6 +254,12 @@ impl DemPipeline {
     /// The settings.
     pub fn settings(&self) -> &DemSettings {
         &self.settings
+    }
+
+    /// Sets [`DemSettings::parallel_pairs`]: the listed pairs from which the contact stage
+    /// runs on rayon's pool (feature `parallel`); the results do not change, only the time.
+    pub fn set_parallel_pairs(&mut self, pairs: usize) {
+        self.settings.parallel_pairs = pairs;
     }
 
     /// The constants of the laws between two materials.
@@ -654,6 +676,7 @@ impl DemPipeline {
                 junctions: self.settings.junctions,
                 dt: params.dt,
             },
+            parallel_pairs: self.settings.parallel_pairs,
         };
         self.stage
             .run(ctx, skin, source, proxies, bodies, colliders, narrow_phase);
