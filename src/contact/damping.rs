@@ -50,14 +50,44 @@ pub fn linear_damping_coefficient(mass: f64, stiffness: f64, damping_ratio: f64)
 pub fn linear_damping_ratio(restitution: f64, end: ContactEnd) -> f64 {
     match end {
         ContactEnd::Tensile => eq6_damping_ratio(restitution),
-        ContactEnd::NonTensile => calibrate(restitution, 4.0, |z| rebound(Law::Linear, z, end)),
+        ContactEnd::NonTensile => memoized(Law::Linear, restitution, end, || {
+            calibrate(restitution, 4.0, |z| rebound(Law::Linear, z, end))
+        }),
     }
 }
 
 /// Tsuji's `α` of eq 8, `F = k δ^1.5 + α sqrt(m k) δ^(1/4) δ̇`, that gives the rebound
 /// `restitution` for the chosen end (Tsuji, Tanaka & Ishida 1992: `α` depends on `e` alone).
 pub fn hertz_damping_alpha(restitution: f64, end: ContactEnd) -> f64 {
-    calibrate(restitution, 8.0, |a| rebound(Law::Hertz, a, end))
+    memoized(Law::Hertz, restitution, end, || {
+        calibrate(restitution, 8.0, |a| rebound(Law::Hertz, a, end))
+    })
+}
+
+/// The calibrations, kept for the process: each is a bisection over integrated impacts
+/// (about 0.1 s of one core), a pure function of (law, e, end), and every world built with
+/// the same restitution needs the same value (a test suite or a sweep builds hundreds).
+fn memoized(law: Law, restitution: f64, end: ContactEnd, compute: impl FnOnce() -> f64) -> f64 {
+    use std::collections::HashMap;
+    use std::sync::{Mutex, OnceLock};
+    type Key = (bool, u64, bool);
+    static CACHE: OnceLock<Mutex<HashMap<Key, f64>>> = OnceLock::new();
+    let key = (
+        matches!(law, Law::Hertz),
+        restitution.to_bits(),
+        end == ContactEnd::Tensile,
+    );
+    let cache = CACHE.get_or_init(Default::default);
+    if let Some(&value) = cache.lock().unwrap_or_else(|e| e.into_inner()).get(&key) {
+        return value;
+    }
+    // computed outside the lock: two threads may both compute it, to the same value
+    let value = compute();
+    cache
+        .lock()
+        .unwrap_or_else(|e| e.into_inner())
+        .insert(key, value);
+    value
 }
 
 #[derive(Clone, Copy)]
@@ -84,7 +114,11 @@ fn rebound(law: Law, d: f64, end: ContactEnd) -> f64 {
         let xp = x.max(0.0);
         match law {
             Law::Linear => xp + 2.0 * d * v,
-            Law::Hertz => xp.powf(1.5) + d * xp.powf(0.25) * v,
+            // x^1.5 and x^0.25 in exact algebraic forms: 5x cheaper than powf
+            Law::Hertz => {
+                let root = xp.sqrt();
+                xp * root + d * root.sqrt() * v
+            }
         }
     };
     let h = 2e-4;
