@@ -8,7 +8,11 @@
 
 mod atomic;
 mod csv_out;
+mod energy_series;
+mod impact_table;
+mod network;
 mod plot;
+mod text;
 mod vtk;
 
 use std::path::PathBuf;
@@ -17,6 +21,13 @@ pub use atomic::{write_atomic, write_atomic_png};
 pub use csv_out::{
     write_contacts_csv, write_trajectory_csv, ContactSample, RodSample, TRAJECTORY_HEADER,
 };
+pub use energy_series::{
+    energy_header, plot_energy_balance, push_energy_row, ClosingError, EnergySeries, ENERGY_HEADER,
+};
+pub use impact_table::{
+    impact_header, impact_table, push_impact_row, write_impacts_csv, IMPACT_HEADER,
+};
+pub use network::{ContactNetwork, NetworkLine};
 pub use plot::{
     palette, plot_lines, plot_panels, plot_panels_own_y, plot_snapshots, register_fonts,
     RodOutline, Series,
