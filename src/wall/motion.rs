@@ -82,7 +82,8 @@ impl WallMotion {
                     "must be a finite time in seconds",
                 ));
             }
-            if !(p.end > p.start) {
+            // NaN fails too: `end` must compare as greater
+            if p.end.partial_cmp(&p.start) != Some(std::cmp::Ordering::Greater) {
                 return Err(DemError::invalid(
                     format!("{field}.end"),
                     p.end,

@@ -142,8 +142,7 @@ mod tests {
         // last contact is the one that lasts
         let lying = rows
             .iter()
-            .filter(|r| r["rod"] == "1")
-            .last()
+            .rfind(|r| r["rod"] == "1")
             .expect("no resting rod");
         assert_eq!(bounce["other"], "wall0");
         assert_eq!(bounce["patterns"], "cap_wall");

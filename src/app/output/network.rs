@@ -208,14 +208,14 @@ impl ContactNetwork {
         write_atomic(path, |w| w.write_all(text.as_bytes()))
     }
 
-    fn float_fields(&self) -> [(&'static str, fn(&NetworkLine) -> f64); 2] {
+    fn float_fields(&self) -> [FloatField; 2] {
         [
             ("normal_force", |l| l.normal_force),
             ("overlap", |l| l.overlap),
         ]
     }
 
-    fn int_fields(&self) -> [(&'static str, fn(&NetworkLine) -> u32); 4] {
+    fn int_fields(&self) -> [IntField; 4] {
         [
             ("pattern", |l| u32::from(l.pattern)),
             ("wall", |l| u32::from(l.wall)),
@@ -224,6 +224,11 @@ impl ContactNetwork {
         ]
     }
 }
+
+/// A cell field: its name and how to read it from a line.
+type FloatField = (&'static str, fn(&NetworkLine) -> f64);
+/// An integer cell field.
+type IntField = (&'static str, fn(&NetworkLine) -> u32);
 
 fn open_array(out: &mut String, kind: &str, name: &str) {
     out.push_str("        <DataArray type=\"");
