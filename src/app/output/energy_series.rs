@@ -145,7 +145,9 @@ pub fn plot_energy_balance(path: &Path, rows: &[EnergyBalance]) -> Result<(), Ou
             .iter()
             .map(|row| (row.time, scale * (row.terms()[k].1 - start)))
             .collect();
-        if points.iter().any(|p| p.1 != 0.0) {
+        // a run where nothing changes (every rod fixed) still gets its plot: a flat line
+        let nothing_changes = closing.largest_term == 0.0;
+        if (k == 0 && nothing_changes) || points.iter().any(|p| p.1 != 0.0) {
             let color = palette(series.len());
             series.push(Series {
                 label: name.replace('_', " "),
@@ -164,10 +166,17 @@ pub fn plot_energy_balance(path: &Path, rows: &[EnergyBalance]) -> Result<(), Ou
         color: (0, 0, 0),
         dashed: false,
     };
-    let title = format!(
-        "energy balance: closing error {:.3}% of the largest term",
-        100.0 * closing.ratio()
-    );
+    let title = if closing.ratio().is_finite() {
+        format!(
+            "energy balance: closing error {:.3}% of the largest term",
+            100.0 * closing.ratio()
+        )
+    } else {
+        format!(
+            "energy balance: no term changed, closing error {:.3e} J",
+            closing.worst
+        )
+    };
     let error_unit = if scale == 1.0 { "mJ" } else { "µJ" };
     let panels = [
         (
@@ -310,6 +319,9 @@ mod tests {
         plot_energy_balance(&png, &rows).unwrap();
         assert!(std::fs::metadata(&png).unwrap().len() > 1000);
         assert!(plot_energy_balance(&png, &rows[..1]).is_err());
+        // nothing moves: still a plot
+        let still = [at(0.0, 0.0, 0.0), at(1.0, 0.0, 0.0)];
+        plot_energy_balance(&dir.join("still.png"), &still).unwrap();
         std::fs::remove_dir_all(&dir).unwrap();
     }
 }
