@@ -105,3 +105,8 @@ fn stock_vs_paper() {
 fn convergence() {
     check("convergence");
 }
+
+#[test]
+fn energy_balance() {
+    check("energy_balance");
+}

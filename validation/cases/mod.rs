@@ -11,6 +11,7 @@
 
 pub mod chung_ooi;
 pub mod convergence;
+pub mod energy_balance;
 pub mod energy_switches;
 pub mod fig4_fig5;
 pub mod fig6;
@@ -510,6 +511,7 @@ pub fn all() -> Vec<(&'static str, CaseFn)> {
         ("rotation", rotation::run),
         ("stock_vs_paper", stock_vs_paper::run),
         ("convergence", convergence::run),
+        ("energy_balance", energy_balance::run),
     ]
 }
 
