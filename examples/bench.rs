@@ -60,8 +60,8 @@ fn gas(n: usize, narrow_phase: bool) -> RodWorld {
         materials.id("acrylic").unwrap(),
         materials.id("abs").unwrap(),
     );
-    let mut w = RodWorld::with_settings(materials, settings(narrow_phase));
-    w.set_gravity(Vector::ZERO);
+    let mut w = RodWorld::with_settings(materials, settings(narrow_phase)).unwrap();
+    w.set_gravity(Vector::ZERO).unwrap();
     for axis in [Vector::X, Vector::Y, Vector::Z] {
         for s in [-1.0, 1.0] {
             w.insert_wall(WallBuilder::plane(axis * (s * half), axis * -s, abs))
@@ -99,7 +99,7 @@ fn bed(n: usize, narrow_phase: bool) -> RodWorld {
         materials.id("acrylic").unwrap(),
         materials.id("abs").unwrap(),
     );
-    let mut w = RodWorld::with_settings(materials, settings(narrow_phase));
+    let mut w = RodWorld::with_settings(materials, settings(narrow_phase)).unwrap();
     let columns = n.div_ceil(50) as f64;
     let reach = columns * (L + 2.0 * R + 1e-3);
     w.insert_wall(WallBuilder::cuboid(

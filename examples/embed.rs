@@ -57,7 +57,7 @@ fn main() -> Result<(), DemError> {
             ));
         dem.insert_rod(rod, &mut bodies, &mut colliders)?;
     }
-    dem.configure(&mut params, 2e-7);
+    dem.configure(&mut params, 2e-7).unwrap();
 
     // --- the app's loop, with one extra call and the DEM's hooks ---
     let steps = 250_000; // 50 ms

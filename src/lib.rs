@@ -30,7 +30,7 @@
 //! let brass = dem.materials().id("brass").unwrap();
 //! dem.insert_rod(RodBuilder::new(1.98e-3, 117.04e-3, brass)
 //!     .translation(Vector::new(0.0, 0.0, 0.05)), &mut world.bodies, &mut world.colliders)?;
-//! dem.configure(&mut world.integration_parameters, 2e-7);
+//! dem.configure(&mut world.integration_parameters, 2e-7)?;
 //! for _ in 0..1000 {
 //!     dem.apply_forces(&world.integration_parameters, &mut world.bodies,
 //!         &mut world.colliders, &world.narrow_phase);
@@ -68,7 +68,7 @@ pub mod timestep;
 pub mod wall;
 mod world;
 
-pub use error::DemError;
+pub use error::{DemError, Problem};
 pub use hooks::{DemHooks, StockHooks};
 pub use material::{Material, MaterialId, MaterialSet, PairProperties};
 pub use pipeline::{
@@ -79,8 +79,18 @@ pub use rod::{RodBuilder, RodShape};
 pub use timestep::PatternLaw;
 pub use wall::{MeshSides, MeshWall, WallBuilder, WallMesh, WallShape};
 pub use world::{
-    ContactModel, PairLaws, RodWorld, TimeStepReport, MAX_TIMED_KINDS, STOCK_TIME_STEP,
+    ContactModel, ImpactSpeed, PairLaws, RodWorld, SnapshotError, TimeStepReport, WorldSnapshot,
+    MAX_TIMED_KINDS, STOCK_TIME_STEP, WORLD_SNAPSHOT_FORMAT, WORLD_SNAPSHOT_VERSION,
 };
+
+/// World snapshots ([`RodWorld::save`], [`RodWorld::load`]): their parts.
+pub mod snapshot {
+    pub use crate::world::{
+        BodySnapshot, RodContactSnapshot, RodSnapshot, SnapshotError, WallContactSnapshot,
+        WallShapeSnapshot, WallSnapshot, WorldSnapshot, WORLD_SNAPSHOT_FORMAT,
+        WORLD_SNAPSHOT_VERSION,
+    };
+}
 
 /// Everything a rapier app needs to add rods, with rapier's prelude.
 pub mod prelude {

@@ -269,6 +269,22 @@ impl MaterialSet {
         Ok(())
     }
 
+    /// The pairs set by [`MaterialSet::set_pair`], sorted by material ids (`a <= b`).
+    pub fn pairs(&self) -> Vec<(MaterialId, MaterialId, PairProperties)> {
+        let mut pairs: Vec<_> = self
+            .pairs
+            .iter()
+            .map(|(&(a, b), p)| (MaterialId(a), MaterialId(b), *p))
+            .collect();
+        pairs.sort_by_key(|&(a, b, _)| (a, b));
+        pairs
+    }
+
+    /// The properties of every pair not set by [`MaterialSet::set_pair`].
+    pub fn default_pair(&self) -> PairProperties {
+        self.default_pair
+    }
+
     /// The friction and restitution of a pair.
     pub fn pair(&self, a: MaterialId, b: MaterialId) -> PairProperties {
         *self

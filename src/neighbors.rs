@@ -171,6 +171,16 @@ impl NeighborList {
         self.stale = true;
     }
 
+    /// Puts the pair states of a snapshot (each list sorted, as [`NeighborList::rod_pairs`]
+    /// and [`NeighborList::wall_pairs`] give them) into the list and marks it for a rebuild:
+    /// the rebuild at the next step carries each state into its pair, as for any pair that
+    /// stays in the list (a touching pair is always in the rebuilt list).
+    pub fn restore_states(&mut self, rod_pairs: Vec<RodPair>, wall_pairs: Vec<WallPair>) {
+        self.rod_pairs = rod_pairs;
+        self.wall_pairs = wall_pairs;
+        self.stale = true;
+    }
+
     /// Marks the list for a rebuild at the next step (bodies were added or removed).
     pub fn invalidate(&mut self) {
         self.stale = true;

@@ -1,7 +1,7 @@
 //! Rods: spherocylinders of radius r and cylinder length L, their exact mass and inertia,
 //! and [`RodBuilder`], which makes the rapier body and capsule collider of one rod.
 
-use crate::error::DemError;
+use crate::error::{self, DemError, Problem};
 use crate::material::MaterialId;
 use rapier3d_f64::dynamics::{RigidBodyBuilder, RigidBodyType};
 use rapier3d_f64::geometry::ColliderBuilder;
@@ -21,11 +21,17 @@ pub struct RodShape {
 }
 
 impl RodShape {
-    /// A checked shape: r > 0, L >= 0.
+    /// A checked shape: r > 0 (normal), L >= 0, both finite.
     pub fn new(radius: f64, length: f64) -> Result<Self, DemError> {
-        let s = RodShape { radius, length };
-        s.validate("rod")?;
-        Ok(s)
+        error::positive("RodShape::new(radius)", radius)?;
+        if !(length >= 0.0 && length.is_finite()) {
+            return Err(DemError::argument(
+                "RodShape::new(length)",
+                length,
+                Problem::Negative,
+            ));
+        }
+        Ok(RodShape { radius, length })
     }
 
     /// Checks the ranges; `what` names the rod in the error.
@@ -104,48 +110,78 @@ pub struct RodBuilder {
     pub angvel: Vector,
     /// Whether the rod is fixed in place.
     pub fixed: bool,
+    /// The first bad argument given to a builder method, reported by [`RodBuilder::check`]
+    /// (the methods chain, so they cannot return it).
+    fault: Option<DemError>,
 }
 
 impl RodBuilder {
-    /// A free rod of radius `radius` and cylinder length `length` (m) at the origin, axis
-    /// along z.
+    /// A free rod of radius `radius` (m, > 0) and cylinder length `length` (m, >= 0) at the
+    /// origin, axis along z. Bad values are reported when the rod is inserted
+    /// ([`RodBuilder::check`]).
     pub fn new(radius: f64, length: f64, material: MaterialId) -> Self {
-        RodBuilder {
+        let mut b = RodBuilder {
             shape: RodShape { radius, length },
             material,
             pose: Pose::IDENTITY,
             linvel: Vector::ZERO,
             angvel: Vector::ZERO,
             fixed: false,
+            fault: None,
+        };
+        b.note(error::positive("RodBuilder::new(radius)", radius).map(drop));
+        if !(length >= 0.0 && length.is_finite()) {
+            b.note(Err(DemError::argument(
+                "RodBuilder::new(length)",
+                length,
+                Problem::Negative,
+            )));
+        }
+        b
+    }
+
+    /// Keeps the first error of a builder method.
+    fn note(&mut self, result: Result<(), DemError>) {
+        if let (None, Err(e)) = (&self.fault, result) {
+            self.fault = Some(e);
         }
     }
 
-    /// Position of the centre (m).
+    /// Position of the centre (m), finite.
     pub fn translation(mut self, t: Vector) -> Self {
+        self.note(error::finite_vector("RodBuilder::translation", t).map(drop));
         self.pose.translation = t;
         self
     }
 
-    /// Orientation: the rotation that takes the local z axis onto the rod's axis.
+    /// Orientation: the rotation that takes the local z axis onto the rod's axis (a finite
+    /// unit quaternion).
     pub fn rotation(mut self, r: Rotation) -> Self {
+        self.note(error::unit_rotation("RodBuilder::rotation", r).map(drop));
         self.pose.rotation = r;
         self
     }
 
-    /// Orients the axis along `axis` (any length), by the shortest rotation from z.
+    /// Orients the axis along `axis` (any finite non-zero length), by the shortest rotation
+    /// from z.
     pub fn axis(mut self, axis: Vector) -> Self {
-        self.pose.rotation = Rotation::from_rotation_arc(Vector::Z, axis.normalize());
+        match error::direction("RodBuilder::axis", axis) {
+            Ok(unit) => self.pose.rotation = Rotation::from_rotation_arc(Vector::Z, unit),
+            Err(e) => self.note(Err(e)),
+        }
         self
     }
 
-    /// Initial linear velocity (m/s).
+    /// Initial linear velocity (m/s), finite.
     pub fn linvel(mut self, v: Vector) -> Self {
+        self.note(error::finite_vector("RodBuilder::linvel", v).map(drop));
         self.linvel = v;
         self
     }
 
-    /// Initial angular velocity (rad/s).
+    /// Initial angular velocity (rad/s), finite.
     pub fn angvel(mut self, w: Vector) -> Self {
+        self.note(error::finite_vector("RodBuilder::angvel", w).map(drop));
         self.angvel = w;
         self
     }
@@ -156,9 +192,34 @@ impl RodBuilder {
         self
     }
 
+    /// The first bad argument given to the builder's methods, then the fields as they are
+    /// (they are public): a positive normal radius, a length >= 0, a finite position, a unit
+    /// rotation, finite velocities. [`crate::DemPipeline::insert_rod`] calls it.
+    pub fn check(&self) -> Result<(), DemError> {
+        if let Some(e) = &self.fault {
+            return Err(e.clone());
+        }
+        error::positive("RodBuilder.shape.radius", self.shape.radius)?;
+        if !(self.shape.length >= 0.0 && self.shape.length.is_finite()) {
+            return Err(DemError::argument(
+                "RodBuilder.shape.length",
+                self.shape.length,
+                Problem::Negative,
+            ));
+        }
+        error::finite_vector("RodBuilder.pose.translation", self.pose.translation)?;
+        error::unit_rotation("RodBuilder.pose.rotation", self.pose.rotation)?;
+        error::finite_vector("RodBuilder.linvel", self.linvel)?;
+        error::finite_vector("RodBuilder.angvel", self.angvel)?;
+        Ok(())
+    }
+
     /// Checks the shape, pose and velocities: finite numbers, a unit rotation; `what` names
     /// the rod in the error.
     pub fn validate(&self, what: &str) -> Result<(), DemError> {
+        if let Some(e) = &self.fault {
+            return Err(e.clone());
+        }
         self.shape.validate(what)?;
         let t = self.pose.translation;
         if !t.is_finite() {

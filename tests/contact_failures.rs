@@ -170,7 +170,8 @@ fn off_centre_impacts_rebound_at_e_at_the_contact_point() {
 fn resting_rod(angle: f64, time: f64) -> (f64, f64) {
     let (mut w, _, brass, abs) = world(0.3, 0.3);
     let g = 9.81;
-    w.set_gravity(Vector::new(g * angle.sin(), 0.0, -g * angle.cos()));
+    w.set_gravity(Vector::new(g * angle.sin(), 0.0, -g * angle.cos()))
+        .unwrap();
     w.insert_wall(WallBuilder::plane(Vector::ZERO, Vector::Z, abs))
         .unwrap();
     let rod = w
@@ -215,7 +216,7 @@ fn friction_settles_on_a_rod_at_rest() {
 fn a_rod_past_a_cuboid_edge_tips_off() {
     // a floor box ending at x = 0; the rod lies along x with 60% of its length past the edge
     let (mut w, _, brass, abs) = world(0.5, 0.3);
-    w.set_gravity(Vector::new(0.0, 0.0, -9.81));
+    w.set_gravity(Vector::new(0.0, 0.0, -9.81)).unwrap();
     w.insert_wall(WallBuilder::cuboid(
         Vector::new(0.5, 0.5, 0.05),
         Pose::from_translation(Vector::new(-0.5, 0.0, -0.05)),

@@ -9,7 +9,8 @@ fn rod_on_slope(angle_deg: f64, mu: f64, duration: f64) -> (f64, f64, f64) {
     let (mut w, _, brass, abs) = world(mu, 0.3);
     let t = angle_deg.to_radians();
     let g = 9.81;
-    w.set_gravity(Vector::new(g * t.sin(), 0.0, -g * t.cos()));
+    w.set_gravity(Vector::new(g * t.sin(), 0.0, -g * t.cos()))
+        .unwrap();
     w.insert_wall(WallBuilder::plane(Vector::ZERO, Vector::Z, abs))
         .unwrap();
     let m = RodShape {

@@ -31,7 +31,8 @@ fn dem_and_stock_pairs(source: CandidateSource) {
             candidates: source,
             ..Default::default()
         },
-    );
+    )
+    .unwrap();
     let (brass, abs) = (
         dem.materials().id("brass").unwrap(),
         dem.materials().id("abs").unwrap(),
@@ -57,7 +58,8 @@ fn dem_and_stock_pairs(source: CandidateSource) {
             &mut world.colliders,
         )
         .unwrap();
-    dem.configure(&mut world.integration_parameters, 2e-7);
+    dem.configure(&mut world.integration_parameters, 2e-7)
+        .unwrap();
     for _ in 0..20_000 {
         dem.apply_forces(
             &world.integration_parameters,

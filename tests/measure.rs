@@ -110,7 +110,7 @@ fn a_face_through_rod_centres_halves_them() {
 
 fn sphere_world(n: usize, r: f64, overlap: f64) -> RodWorld {
     let mut world = RodWorld::new(MaterialSet::paper());
-    world.set_gravity(Vector::ZERO);
+    world.set_gravity(Vector::ZERO).unwrap();
     let brass = world.dem.materials().id("brass").unwrap();
     let a = 2.0 * r - overlap;
     for i in 0..n {
@@ -327,7 +327,7 @@ fn flow_rate_of_counts() {
 
 fn three_in_a_row() -> (RodWorld, Vec<RodHandle>) {
     let mut world = RodWorld::new(MaterialSet::paper());
-    world.set_gravity(Vector::ZERO);
+    world.set_gravity(Vector::ZERO).unwrap();
     let brass = world.dem.materials().id("brass").unwrap();
     let handles = (0..4)
         .map(|i| {
@@ -601,7 +601,7 @@ fn the_recorder_samples_at_its_interval_and_writes_whole() {
 fn a_plane_counter_counts_net_crossings_with_their_mass() {
     use rapier_rods::app::measure::PlaneCounter;
     let mut world = RodWorld::new(MaterialSet::paper());
-    world.set_gravity(Vector::ZERO);
+    world.set_gravity(Vector::ZERO).unwrap();
     let brass = world.dem.materials().id("brass").unwrap();
     // two rods cross z = 0 upwards, one downwards, one moves along the plane's side
     for (x, z, vz) in [

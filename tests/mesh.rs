@@ -241,7 +241,7 @@ fn hostile_stl_files_give_errors_that_name_them() {
 /// A brass rod lying along x on top of `wall` (top face at z = 0), after 2 ms: its overlap.
 fn settled_overlap(wall: impl FnOnce(&mut RodWorld, MaterialId)) -> f64 {
     let (mut w, _, brass, abs) = world(0.3, 0.3);
-    w.set_gravity(Vector::new(0.0, 0.0, -9.81));
+    w.set_gravity(Vector::new(0.0, 0.0, -9.81)).unwrap();
     wall(&mut w, abs);
     let rod = w
         .insert_rod(
@@ -304,7 +304,7 @@ fn a_rod_settles_on_an_stl_box_as_on_the_cuboid_and_as_eq_4_says() {
 /// x = 0 of a floor box whose top is z = 0.
 fn tilt_past_edge(wall: WallBuilder, t: f64) -> f64 {
     let (mut w, _, brass, _) = world(0.5, 0.3);
-    w.set_gravity(Vector::new(0.0, 0.0, -9.81));
+    w.set_gravity(Vector::new(0.0, 0.0, -9.81)).unwrap();
     w.insert_wall(wall).unwrap();
     let rod = w
         .insert_rod(
@@ -636,7 +636,7 @@ fn a_rod_in_a_drum_stays_inside_as_gravity_turns() {
         } else {
             Vector::new(0.0, -1.5 * g, -0.2 * g)
         };
-        w.set_gravity(gravity);
+        w.set_gravity(gravity).unwrap();
         for _ in 0..50 {
             w.step();
         }

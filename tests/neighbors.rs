@@ -39,9 +39,9 @@ fn scene(n: usize, side: f64, speed: f64, gravity: bool, lift: f64) -> RodWorld 
         .unwrap();
     let (acrylic, abs) = (soft, soft);
     let mut w = RodWorld::new(materials);
-    w.set_gravity(Vector::ZERO);
+    w.set_gravity(Vector::ZERO).unwrap();
     if gravity {
-        w.set_gravity(Vector::new(0.0, 0.0, -9.81));
+        w.set_gravity(Vector::new(0.0, 0.0, -9.81)).unwrap();
     }
     for (p, nrm) in [
         (Vector::ZERO, Vector::Z),
@@ -162,7 +162,7 @@ fn a_pour_misses_no_contact() {
 #[test]
 fn a_bed_misses_no_contact() {
     let (mut w, acrylic, _, abs) = world(0.3, 0.6);
-    w.set_gravity(Vector::new(0.0, 0.0, -9.81));
+    w.set_gravity(Vector::new(0.0, 0.0, -9.81)).unwrap();
     w.insert_wall(WallBuilder::plane(Vector::ZERO, Vector::Z, abs))
         .unwrap();
     for i in 0..60 {

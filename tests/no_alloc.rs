@@ -26,7 +26,7 @@ static GLOBAL: Counting = Counting;
 #[test]
 fn apply_forces_does_not_allocate() {
     let (mut w, _, brass, abs) = world(0.3, 0.6);
-    w.set_gravity(Vector::new(0.0, 0.0, -9.81));
+    w.set_gravity(Vector::new(0.0, 0.0, -9.81)).unwrap();
     w.insert_wall(WallBuilder::plane(Vector::ZERO, Vector::Z, abs))
         .unwrap();
     // a pile: rods on the floor, crossing and parallel on top, one standing on its cap

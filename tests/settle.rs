@@ -13,7 +13,7 @@ fn rod_on_floor_settles_at_weight_over_line_stiffness() {
     for (name, mat) in [("brass", Material::BRASS), ("acrylic", Material::ACRYLIC)] {
         let (mut w, _, _, abs) = world(0.3, 0.3);
         let id = w.dem.materials().id(name).unwrap();
-        w.set_gravity(Vector::new(0.0, 0.0, -9.81));
+        w.set_gravity(Vector::new(0.0, 0.0, -9.81)).unwrap();
         w.insert_wall(WallBuilder::plane(Vector::ZERO, Vector::Z, abs))
             .unwrap();
         let rod = w

@@ -753,8 +753,13 @@ impl Scene {
         let rods = self.resolve_rods(&material_id)?;
         self.check_overlaps(&rods, &planes)?;
 
-        let mut world = RodWorld::with_settings(materials, self.dem.into());
-        world.set_gravity(vec3(gravity));
+        let mut world = RodWorld::with_settings(materials, self.dem.into())?;
+        world.set_gravity(vec3(gravity))?;
+        if let Some(c) = &self.chute {
+            // the chute's surface bounds the fall of the step's reference impact speed
+            let h = 0.5 * c.width;
+            world.set_region(Vector::new(0.0, -h, 0.0), Vector::new(c.length, h, 0.0))?;
+        }
         if let Some(v) = self.impact_speed {
             world.set_impact_speed(v)?;
         }

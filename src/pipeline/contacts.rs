@@ -66,6 +66,19 @@ impl ContactStage {
             .add_rod([axis.point(-axis.half_length), axis.point(axis.half_length)]);
     }
 
+    /// What rod `i` carries from one step to the next besides its body: its velocities at
+    /// the last call (the dashpots' centred velocities) and whether the DEM wrote a force on
+    /// it (the next call must then reset it). Saved in world snapshots.
+    pub fn rod_memory(&self, i: usize) -> ((Vector, Vector), bool) {
+        (self.previous_velocity[i], self.had_force[i])
+    }
+
+    /// Restores [`ContactStage::rod_memory`] from a snapshot.
+    pub fn set_rod_memory(&mut self, i: usize, velocity: (Vector, Vector), had_force: bool) {
+        self.previous_velocity[i] = velocity;
+        self.had_force[i] = had_force;
+    }
+
     /// Takes rod `index` out: it is absent from the next list build (forced now) and from the
     /// last step's records.
     pub fn remove_rod(&mut self, index: usize) {

@@ -13,12 +13,13 @@
 
 mod contacts;
 mod proxies;
+mod timing;
 
 use crate::contact::geometry::RodAxis;
 use crate::contact::{
     ContactEnd, ContactForces, ContactPattern, Junctions, LineLaw, PairConstants,
 };
-use crate::error::DemError;
+use crate::error::{self, DemError};
 use crate::hooks::{DemHooks, StockHooks};
 use crate::material::{MaterialId, MaterialSet};
 use crate::neighbors::feature_tree;
@@ -99,6 +100,20 @@ pub struct DemSettings {
     pub skin: Option<f64>,
 }
 
+impl DemSettings {
+    /// Checks the values: a skin, if given, positive and finite; a fitted line law's load
+    /// range positive and finite.
+    pub fn check(&self) -> Result<(), DemError> {
+        if let Some(skin) = self.skin {
+            error::positive("DemSettings.skin", skin)?;
+        }
+        if let LineLaw::Fitted { max_line_load } = self.line_law {
+            error::positive("DemSettings.line_law.max_line_load", max_line_load)?;
+        }
+        Ok(())
+    }
+}
+
 impl Default for DemSettings {
     fn default() -> Self {
         DemSettings {
@@ -153,6 +168,8 @@ pub(crate) struct RodEntry {
     pub handle: RodHandle,
     pub shape: RodShape,
     pub material: MaterialId,
+    /// Inserted fixed ([`RodBuilder::fixed`]).
+    pub fixed: bool,
     /// Taken out by [`DemPipeline::remove_rod`]; the entry stays so that indices are stable.
     pub removed: bool,
 }
@@ -161,6 +178,8 @@ pub(crate) struct RodEntry {
 pub(crate) struct WallEntry {
     pub handle: WallHandle,
     pub material: MaterialId,
+    /// The shape it was made from (for snapshots).
+    pub shape: WallShape,
     pub geometry: WallGeometry,
     pub tree: Option<Bvh>,
     /// The collider's pose at the last list build.
@@ -183,7 +202,7 @@ pub(crate) struct WallEntry {
 /// let mut dem = DemPipeline::new(MaterialSet::paper());
 /// let brass = dem.materials().id("brass").unwrap();
 /// dem.insert_rod(RodBuilder::new(2e-3, 0.1, brass), &mut bodies, &mut colliders)?;
-/// dem.configure(&mut params, 1e-6);
+/// dem.configure(&mut params, 1e-6)?;
 /// loop {
 ///     dem.apply_forces(&params, &mut bodies, &mut colliders, &narrow_phase);
 ///     pipeline.step(Vector::new(0.0, 0.0, -9.81), &params, &mut islands, &mut broad_phase,
@@ -203,16 +222,22 @@ pub struct DemPipeline {
     stage: contacts::ContactStage,
     smallest_radius: f64,
     stock_groups: bool,
+    impact_speed: f64,
 }
 
 impl DemPipeline {
     /// A pipeline for these materials, with default settings.
     pub fn new(materials: MaterialSet) -> Self {
-        Self::with_settings(materials, DemSettings::default())
+        Self::unchecked(materials, DemSettings::default())
     }
 
-    /// A pipeline with explicit settings.
-    pub fn with_settings(materials: MaterialSet, settings: DemSettings) -> Self {
+    /// A pipeline with explicit settings, checked ([`DemSettings::check`]).
+    pub fn with_settings(materials: MaterialSet, settings: DemSettings) -> Result<Self, DemError> {
+        settings.check()?;
+        Ok(Self::unchecked(materials, settings))
+    }
+
+    fn unchecked(materials: MaterialSet, settings: DemSettings) -> Self {
         let constants = materials.constants_table(settings.contact_end);
         DemPipeline {
             materials,
@@ -224,6 +249,7 @@ impl DemPipeline {
             stage: contacts::ContactStage::default(),
             smallest_radius: f64::INFINITY,
             stock_groups: false,
+            impact_speed: crate::timestep::DEFAULT_IMPACT_SPEED,
         }
     }
 
@@ -274,9 +300,8 @@ impl DemPipeline {
         bodies: &mut RigidBodySet,
         colliders: &mut ColliderSet,
     ) -> Result<RodHandle, DemError> {
-        let what = format!("rods[{}]", self.rods.len());
-        rod.validate(&what)?;
-        self.check_material(rod.material, &what)?;
+        rod.check()?;
+        self.check_material(rod.material, "RodBuilder")?;
         let density = self.materials.get(rod.material).density;
         let body = bodies.insert(rod.body(density));
         let collider = if self.uses_proxies() {
@@ -310,6 +335,7 @@ impl DemPipeline {
             handle,
             shape: rod.shape,
             material: rod.material,
+            fixed: rod.fixed,
             removed: false,
         });
         self.stage.add_rod(
@@ -333,9 +359,8 @@ impl DemPipeline {
         bodies: &mut RigidBodySet,
         colliders: &mut ColliderSet,
     ) -> Result<WallHandle, DemError> {
-        let what = format!("walls[{}]", self.walls.len());
-        wall.validate(&what)?;
-        self.check_material(wall.material, &what)?;
+        wall.check()?;
+        self.check_material(wall.material, "WallBuilder")?;
         let body = bodies.insert(wall.body());
         let collider = colliders.insert_with_parent(wall.collider(), body, bodies);
         self.register(collider, Some(body), wall.shape, wall.material, colliders)
@@ -414,6 +439,7 @@ impl DemPipeline {
         self.walls.push(WallEntry {
             handle,
             material,
+            shape,
             tree: feature_tree(&geometry),
             radius: geometry.radius(),
             geometry,
@@ -472,6 +498,26 @@ impl DemPipeline {
         self.rods[rod.index].removed = true;
         self.stage.remove_rod(rod.index);
         Ok(())
+    }
+
+    /// Rod `index`'s entry (snapshots).
+    pub(crate) fn rod_entry(&self, index: usize) -> &RodEntry {
+        &self.rods[index]
+    }
+
+    /// Wall `index`'s entry (snapshots).
+    pub(crate) fn wall_entry(&self, index: usize) -> &WallEntry {
+        &self.walls[index]
+    }
+
+    /// The contact stage (snapshots: the neighbour list's states, the rods' velocity memory).
+    pub(crate) fn stage(&self) -> &contacts::ContactStage {
+        &self.stage
+    }
+
+    /// The same, to restore a snapshot.
+    pub(crate) fn stage_mut(&mut self) -> &mut contacts::ContactStage {
+        &mut self.stage
     }
 
     /// Whether rod `index` was removed (`false` for an index that is no rod).
@@ -587,23 +633,6 @@ impl DemPipeline {
     /// How many times the neighbour list has been built.
     pub fn list_builds(&self) -> u64 {
         self.stage.list.builds()
-    }
-
-    /// Sets rapier's integration parameters for DEM stepping at `dt` (s): one substep (with
-    /// forces held over the step that is plain symplectic Euler), no CCD, no speed cap, and a
-    /// length unit and prediction distance at the rods' scale.
-    pub fn configure(&self, params: &mut IntegrationParameters, dt: f64) {
-        let unit = if self.smallest_radius.is_finite() {
-            2.0 * self.smallest_radius
-        } else {
-            1.0
-        };
-        params.dt = dt;
-        params.num_solver_iterations = 1;
-        params.max_ccd_substeps = 0;
-        params.length_unit = unit;
-        params.normalized_prediction_distance = self.skin() / unit;
-        params.normalized_max_linear_velocity = f64::MAX;
     }
 
     /// The contacts found by the last [`DemPipeline::apply_forces`].

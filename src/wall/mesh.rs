@@ -136,6 +136,21 @@ impl WallMesh {
         Ok(self)
     }
 
+    /// A mesh already welded (vertices, triangles and tolerance of another mesh, e.g. from a
+    /// snapshot), taken as it is.
+    pub(crate) fn from_welded(
+        vertices: Vec<Vector>,
+        triangles: Vec<[u32; 3]>,
+        tolerance: f64,
+    ) -> Self {
+        WallMesh {
+            vertices,
+            triangles,
+            tolerance,
+            dropped: DroppedTriangles::default(),
+        }
+    }
+
     /// The vertices (m).
     pub fn vertices(&self) -> &[Vector] {
         &self.vertices

@@ -21,7 +21,7 @@ pub use geometry::{Feature, WallGeometry};
 pub use mesh::{DroppedTriangles, WallMesh};
 pub use mesh_features::MeshSides;
 
-use crate::error::DemError;
+use crate::error::{self, DemError};
 use crate::material::MaterialId;
 use rapier3d_f64::dynamics::RigidBodyBuilder;
 use rapier3d_f64::geometry::{Collider, ColliderBuilder, SharedShape};
@@ -136,6 +136,13 @@ impl WallShape {
     }
 }
 
+/// A finite translation and a finite unit rotation.
+fn check_pose(argument: &'static str, pose: &Pose) -> Result<(), DemError> {
+    error::finite_vector(argument, pose.translation)?;
+    error::unit_rotation(argument, pose.rotation)?;
+    Ok(())
+}
+
 /// Builds a wall: a fixed body with a half-space, cuboid or triangle-mesh collider, and its
 /// material. The pose defaults to the identity (the plane's own pose for [`WallBuilder::plane`]).
 ///
@@ -159,28 +166,57 @@ pub struct WallBuilder {
     pub pose: Pose,
     /// The material.
     pub material: MaterialId,
+    /// The first bad argument given to a builder method, reported at insertion
+    /// ([`WallBuilder::check`]).
+    fault: Option<DemError>,
 }
 
 impl WallBuilder {
-    /// The plane through `point` with outward normal `normal` (any length), as a half-space.
-    pub fn plane(point: Vector, normal: Vector, material: MaterialId) -> Self {
+    /// A wall of `shape` at `pose`, its arguments not yet checked.
+    pub(crate) fn with(shape: WallShape, pose: Pose, material: MaterialId) -> Self {
         WallBuilder {
-            shape: WallShape::HalfSpace { normal: Vector::Z },
-            pose: Pose::from_parts(
-                point,
-                Rotation::from_rotation_arc(Vector::Z, normal.normalize()),
-            ),
+            shape,
+            pose,
             material,
+            fault: None,
         }
     }
 
-    /// A box of half extents `half_extents` (m) at `pose`.
-    pub fn cuboid(half_extents: Vector, pose: Pose, material: MaterialId) -> Self {
-        WallBuilder {
-            shape: WallShape::Cuboid { half_extents },
-            pose,
-            material,
+    /// Keeps the first error of a builder method.
+    fn note(&mut self, result: Result<(), DemError>) {
+        if let (None, Err(e)) = (&self.fault, result) {
+            self.fault = Some(e);
         }
+    }
+
+    /// The plane through `point` (m, finite) with outward normal `normal` (any finite
+    /// non-zero length), as a half-space.
+    pub fn plane(point: Vector, normal: Vector, material: MaterialId) -> Self {
+        let unit = error::direction("WallBuilder::plane(normal)", normal);
+        let rotation = match &unit {
+            Ok(n) => Rotation::from_rotation_arc(Vector::Z, *n),
+            Err(_) => Rotation::IDENTITY,
+        };
+        let mut wall = Self::with(
+            WallShape::HalfSpace { normal: Vector::Z },
+            Pose::from_parts(point, rotation),
+            material,
+        );
+        wall.note(error::finite_vector("WallBuilder::plane(point)", point).map(drop));
+        wall.note(unit.map(drop));
+        wall
+    }
+
+    /// A box of half extents `half_extents` (m, each > 0) at `pose`.
+    pub fn cuboid(half_extents: Vector, pose: Pose, material: MaterialId) -> Self {
+        let mut wall = Self::with(WallShape::Cuboid { half_extents }, pose, material);
+        for k in 0..3 {
+            wall.note(
+                error::positive("WallBuilder::cuboid(half_extents)", half_extents[k]).map(drop),
+            );
+        }
+        wall.note(check_pose("WallBuilder::cuboid(pose)", &pose));
+        wall
     }
 
     /// A two-sided triangle-mesh wall (the mesh in metres, collider frame) at the identity
@@ -196,11 +232,11 @@ impl WallBuilder {
         sides: MeshSides,
         material: MaterialId,
     ) -> Result<Self, DemError> {
-        Ok(WallBuilder {
-            shape: WallShape::Mesh(Arc::new(MeshWall::new(mesh, sides)?)),
-            pose: Pose::IDENTITY,
+        Ok(Self::with(
+            WallShape::Mesh(Arc::new(MeshWall::new(mesh, sides)?)),
+            Pose::IDENTITY,
             material,
-        })
+        ))
     }
 
     /// A two-sided wall from an STL file (ASCII or binary), its coordinates times `scale`
@@ -209,20 +245,43 @@ impl WallBuilder {
         Self::mesh(WallMesh::read_stl(path, scale)?, material)
     }
 
-    /// Pose of the collider (m, rotation).
+    /// Pose of the collider (m, a unit rotation).
     pub fn pose(mut self, pose: Pose) -> Self {
+        self.note(check_pose("WallBuilder::pose", &pose));
         self.pose = pose;
         self
     }
 
-    /// Position of the collider's origin (m).
+    /// Position of the collider's origin (m, finite).
     pub fn translation(mut self, t: Vector) -> Self {
+        self.note(error::finite_vector("WallBuilder::translation", t).map(drop));
         self.pose.translation = t;
         self
     }
 
+    /// The first bad argument given to the builder's methods, then the fields as they are
+    /// (see [`WallBuilder::validate`]). [`crate::DemPipeline::insert_wall`] calls it.
+    pub fn check(&self) -> Result<(), DemError> {
+        if let Some(e) = &self.fault {
+            return Err(e.clone());
+        }
+        check_pose("WallBuilder.pose", &self.pose)?;
+        if let WallShape::Cuboid { half_extents } = self.shape {
+            for k in 0..3 {
+                error::positive("WallBuilder.shape.half_extents", half_extents[k])?;
+            }
+        }
+        if let WallShape::HalfSpace { normal } = self.shape {
+            error::direction("WallBuilder.shape.normal", normal)?;
+        }
+        Ok(())
+    }
+
     /// Checks the geometry; `what` names the wall in errors.
     pub fn validate(&self, what: &str) -> Result<(), DemError> {
+        if let Some(e) = &self.fault {
+            return Err(e.clone());
+        }
         let t = self.pose.translation;
         if !t.is_finite() {
             return Err(DemError::invalid(

@@ -25,8 +25,8 @@ pub fn world_with(
         materials.id("brass").unwrap(),
         materials.id("abs").unwrap(),
     );
-    let mut w = RodWorld::with_settings(materials, settings);
-    w.set_gravity(Vector::ZERO);
+    let mut w = RodWorld::with_settings(materials, settings).unwrap();
+    w.set_gravity(Vector::ZERO).unwrap();
     (w, acrylic, brass, abs)
 }
 

@@ -147,7 +147,7 @@ pub fn collide(spec: &Spec) -> Outcome {
         })
         .unwrap();
     let mut world = RodWorld::new(materials);
-    world.set_gravity(Vector::ZERO);
+    world.set_gravity(Vector::ZERO).unwrap();
     let gap = 1e-6;
     let half = |b: &Ball| 0.5 * b.len + b.r;
     let builder = |b: &Ball, z: f64| {

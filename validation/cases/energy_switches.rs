@@ -131,8 +131,9 @@ fn simulate(
             junctions,
             ..Default::default()
         },
-    );
-    w.set_gravity(Vector::ZERO);
+    )
+    .unwrap();
+    w.set_gravity(Vector::ZERO).unwrap();
     for i in 0..3 {
         let mut nrm = Vector::ZERO;
         nrm[i] = 1.0;

@@ -46,7 +46,8 @@ pub fn world(lie: Lie, mu: f64, stock: bool, tangential: TangentialModel) -> (Ro
     let brass = materials.id("brass").unwrap();
     let abs = materials.id("abs").unwrap();
     let mut w = RodWorld::new(materials);
-    w.set_gravity(Vector::new(G * SLOPE.sin(), 0.0, -G * SLOPE.cos()));
+    w.set_gravity(Vector::new(G * SLOPE.sin(), 0.0, -G * SLOPE.cos()))
+        .unwrap();
     w.insert_wall(WallBuilder::plane(Vector::ZERO, Vector::Z, abs))
         .unwrap();
     let m = theory::rod_mass(theory::R, theory::L, BRASS.rho);

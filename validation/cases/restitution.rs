@@ -116,7 +116,7 @@ impl Impact {
         let brass = materials.id("brass").unwrap();
         let abs = materials.id("abs").unwrap();
         let mut world = RodWorld::new(materials);
-        world.set_gravity(Vector::ZERO);
+        world.set_gravity(Vector::ZERO).unwrap();
         let (r, l, gap) = (theory::R, theory::L, 1e-6);
         let rod = |axis: Vector, at: Vector, vel: Vector| {
             RodBuilder::new(r, l, brass)
@@ -517,7 +517,7 @@ fn off_centre_rebound(kind: OffCentre, e: f64) -> f64 {
         .unwrap();
     let (brass, abs) = (materials.id("brass").unwrap(), materials.id("abs").unwrap());
     let mut w = RodWorld::new(materials);
-    w.set_gravity(Vector::ZERO);
+    w.set_gravity(Vector::ZERO).unwrap();
     let (r, h) = (theory::R, 0.5 * theory::L);
     let v = 0.5;
     let gap = 1e-6;

@@ -15,7 +15,7 @@ pub fn spin(omega_z: f64, dt: f64, steps: usize) -> (f64, f64, f64, f64) {
         .unwrap();
     let brass = materials.id("brass").unwrap();
     let mut w = RodWorld::new(materials);
-    w.set_gravity(Vector::ZERO);
+    w.set_gravity(Vector::ZERO).unwrap();
     let (ix, iz) = theory::rod_inertia(theory::R, theory::L, BRASS.rho);
     let omega = Vector::new(0.02 * omega_z, 0.0, omega_z);
     let rod = w

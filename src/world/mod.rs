@@ -1,14 +1,20 @@
 //! [`RodWorld`]: a convenience world that owns rapier's sets and a [`DemPipeline`], picks a
 //! stable DEM time step from the stiffest contact in the scene, and advances simulated time.
 
-use crate::error::DemError;
+mod checkpoint;
+mod impact;
+
+pub use checkpoint::{
+    BodySnapshot, RodContactSnapshot, RodSnapshot, SnapshotError, WallContactSnapshot,
+    WallShapeSnapshot, WallSnapshot, WorldSnapshot, WORLD_SNAPSHOT_FORMAT, WORLD_SNAPSHOT_VERSION,
+};
+pub use impact::ImpactSpeed;
+
+use crate::error::{self, DemError};
 use crate::material::{MaterialId, MaterialSet};
 use crate::pipeline::{ContactRecord, DemPipeline, DemSettings, RodHandle, WallHandle};
 use crate::rod::{RodBuilder, RodShape};
-use crate::timestep::{
-    pattern_laws, BodyKind, PairTiming, PatternLaw, DEFAULT_IMPACT_SPEED, DEFAULT_STEP_FRACTION,
-    MAX_STEP_FRACTION,
-};
+use crate::timestep::PatternLaw;
 use crate::wall::WallBuilder;
 use rapier3d_f64::dynamics::RigidBody;
 use rapier3d_f64::math::Vector;
@@ -21,10 +27,12 @@ pub struct TimeStepReport {
     pub pairs: Vec<PairLaws>,
     /// Shortest contact duration (s).
     pub shortest_contact: f64,
-    /// The step chosen: [`DEFAULT_STEP_FRACTION`] of the shortest duration (s).
+    /// The step chosen: [`crate::timestep::DEFAULT_STEP_FRACTION`] of the shortest duration (s).
     pub time_step: f64,
-    /// The longest step accepted: [`MAX_STEP_FRACTION`] of it (s).
+    /// The longest step accepted: [`crate::timestep::MAX_STEP_FRACTION`] of it (s).
     pub max_time_step: f64,
+    /// The reference impact speed the Hertz durations were evaluated at (m/s).
+    pub impact_speed: f64,
 }
 
 /// The laws between a kind of rod and a wall or another kind of rod.
@@ -69,7 +77,10 @@ pub struct RodWorld {
     pub physics: PhysicsWorld,
     /// The DEM stage.
     pub dem: DemPipeline,
-    impact_speed: f64,
+    /// The impact speed given by [`RodWorld::set_impact_speed`] (m/s).
+    impact_speed: Option<f64>,
+    /// The region given by [`RodWorld::set_region`] (m).
+    region: Option<[Vector; 2]>,
     time: f64,
     steps: u64,
     primed: bool,
@@ -79,17 +90,24 @@ pub struct RodWorld {
 impl RodWorld {
     /// An empty world with gravity `(0, 0, -9.81)` m/s².
     pub fn new(materials: MaterialSet) -> Self {
-        Self::with_settings(materials, DemSettings::default())
+        Self::from_pipeline(DemPipeline::new(materials))
     }
 
-    /// An empty world with explicit DEM settings.
-    pub fn with_settings(materials: MaterialSet, settings: DemSettings) -> Self {
+    /// An empty world with explicit DEM settings (checked, [`DemSettings::check`]).
+    pub fn with_settings(materials: MaterialSet, settings: DemSettings) -> Result<Self, DemError> {
+        Ok(Self::from_pipeline(DemPipeline::with_settings(
+            materials, settings,
+        )?))
+    }
+
+    fn from_pipeline(dem: DemPipeline) -> Self {
         let mut physics = PhysicsWorld::new();
         physics.gravity = Vector::new(0.0, 0.0, -9.81);
         RodWorld {
             physics,
-            dem: DemPipeline::with_settings(materials, settings),
-            impact_speed: DEFAULT_IMPACT_SPEED,
+            dem,
+            impact_speed: None,
+            region: None,
             time: 0.0,
             steps: 0,
             primed: false,
@@ -97,22 +115,34 @@ impl RodWorld {
         }
     }
 
-    /// Sets gravity (m/s²).
-    pub fn set_gravity(&mut self, g: Vector) {
-        self.physics.gravity = g;
+    /// Sets gravity (m/s², finite).
+    pub fn set_gravity(&mut self, g: Vector) -> Result<(), DemError> {
+        self.physics.gravity = error::finite_vector("RodWorld::set_gravity(g)", g)?;
+        Ok(())
     }
 
-    /// Sets the approach speed (m/s) at which Hertz contact durations are evaluated for the
-    /// time step (default 1 m/s): the fastest impact the scene should resolve.
+    /// Sets the approach speed (m/s, positive, finite) at which Hertz contact durations are
+    /// evaluated for the time step: the fastest impact the scene should resolve. Without
+    /// it the step uses [`RodWorld::reference_impact_speed`]'s estimate.
     pub fn set_impact_speed(&mut self, v: f64) -> Result<(), DemError> {
-        if !(v > 0.0 && v.is_finite()) {
+        self.impact_speed = Some(error::positive("RodWorld::set_impact_speed(v)", v)?);
+        Ok(())
+    }
+
+    /// Sets the region the rods are meant to move in (m, a box from `min` to `max`, finite,
+    /// `min <= max`; it may be flat, e.g. a chute's surface): the free fall of the reference
+    /// impact speed is taken over its height too ([`RodWorld::reference_impact_speed`]).
+    pub fn set_region(&mut self, min: Vector, max: Vector) -> Result<(), DemError> {
+        error::finite_vector("RodWorld::set_region(min)", min)?;
+        error::finite_vector("RodWorld::set_region(max)", max)?;
+        if !min.cmple(max).all() {
             return Err(DemError::invalid(
-                "impact_speed",
-                v,
-                "must be a positive speed in m/s",
+                "RodWorld::set_region(max)",
+                format!("{max:?}"),
+                &format!("must be >= min = {min:?} in every component"),
             ));
         }
-        self.impact_speed = v;
+        self.region = Some([min, max]);
         Ok(())
     }
 
@@ -149,140 +179,51 @@ impl RodWorld {
         self.dem.walls().collect()
     }
 
-    /// The kinds of rod (shape, material, fixed) the step is judged on, and how many rods of
-    /// each. Up to [`MAX_TIMED_KINDS`] distinct kinds are taken as they are. A polydisperse
-    /// set with more (radii or lengths drawn from a range) is represented, per material and
-    /// fixedness, by the four corners of its (radius, length) box: every contact time of
-    /// [`pattern_laws`] is a product of powers of the masses, radii and lengths, each
-    /// monotonic in r and in L, so its extremes over the box are at corners, and timing the
-    /// corners against each other bounds every pair without visiting all pairs of kinds.
-    fn rod_kinds(&self) -> (Vec<(RodShape, MaterialId, bool)>, Vec<usize>) {
-        type Key = (u64, u64, MaterialId, bool);
-        let mut exact: std::collections::BTreeMap<Key, usize> = Default::default();
-        for (h, shape, mat) in self.dem.present_rods() {
-            let fixed = self
-                .physics
-                .bodies
-                .get(h.body)
-                .is_none_or(|b| !b.is_dynamic());
-            let key = (shape.radius.to_bits(), shape.length.to_bits(), mat, fixed);
-            *exact.entry(key).or_default() += 1;
-        }
-        let kind = |&(r, l, m, f): &Key| {
-            let shape = RodShape {
-                radius: f64::from_bits(r),
-                length: f64::from_bits(l),
-            };
-            (shape, m, f)
-        };
-        if exact.len() <= MAX_TIMED_KINDS {
-            return exact.iter().map(|(k, n)| (kind(k), *n)).unzip();
-        }
-        // (material, fixed) -> (r min, r max, L min, L max, count)
-        let mut boxes: std::collections::BTreeMap<(MaterialId, bool), [f64; 4]> =
-            Default::default();
-        let mut totals: std::collections::BTreeMap<(MaterialId, bool), usize> = Default::default();
-        for (&(r, l, m, f), n) in &exact {
-            let (r, l) = (f64::from_bits(r), f64::from_bits(l));
-            let b = boxes
-                .entry((m, f))
-                .or_insert([f64::INFINITY, 0.0, f64::INFINITY, 0.0]);
-            *b = [b[0].min(r), b[1].max(r), b[2].min(l), b[3].max(l)];
-            *totals.entry((m, f)).or_default() += n;
-        }
-        let mut out = (Vec::new(), Vec::new());
-        for ((m, f), [r0, r1, l0, l1]) in boxes {
-            for (radius, length) in [(r0, l0), (r0, l1), (r1, l0), (r1, l1)] {
-                out.0.push((RodShape { radius, length }, m, f));
-                // a corner meets itself when its group has two rods or more
-                out.1.push(totals[&(m, f)]);
-            }
-        }
-        out
-    }
-
-    /// The laws between every pair of body kinds present, and the step they call for.
+    /// The laws between every pair of body kinds present and the step they call for, at
+    /// the reference impact speed ([`RodWorld::reference_impact_speed`]). Up to
+    /// [`MAX_TIMED_KINDS`] kinds of rod are timed as they are, more by the corners of their
+    /// (radius, length) ranges ([`DemPipeline::time_step_report`]).
     pub fn time_step_report(&self) -> TimeStepReport {
-        let (kinds, counts) = self.rod_kinds();
-        let mut wall_materials: Vec<MaterialId> = self.dem.walls().map(|w| w.1).collect();
-        wall_materials.sort();
-        wall_materials.dedup();
-        let settings = *self.dem.settings();
-        let body = |shape: RodShape, mat: MaterialId, fixed: bool| {
-            BodyKind::rod(shape, self.dem.materials().get(mat).density, fixed)
-        };
-        let timing = |c| PairTiming {
-            constants: c,
-            line_law: settings.line_law,
-            junctions: settings.junctions,
-            impact_speed: self.impact_speed,
-        };
-        let mut pairs = Vec::new();
-        for (i, &(s1, m1, fixed1)) in kinds.iter().enumerate() {
-            if fixed1 {
-                continue;
-            }
-            let rod = body(s1, m1, false);
-            for &w in &wall_materials {
-                pairs.push(PairLaws {
-                    rod_material: m1,
-                    rod_shape: s1,
-                    other_material: w,
-                    other_shape: None,
-                    other_fixed: true,
-                    patterns: pattern_laws(rod, None, &timing(self.dem.pair_constants(m1, w))),
-                });
-            }
-            for (j, &(s2, m2, fixed2)) in kinds.iter().enumerate() {
-                // each unordered pair of free kinds once; a kind with itself only if two exist
-                if (j < i && !fixed2) || (j == i && counts[i] < 2) {
-                    continue;
-                }
-                pairs.push(PairLaws {
-                    rod_material: m1,
-                    rod_shape: s1,
-                    other_material: m2,
-                    other_shape: Some(s2),
-                    other_fixed: fixed2,
-                    patterns: pattern_laws(
-                        rod,
-                        Some(body(s2, m2, fixed2)),
-                        &timing(self.dem.pair_constants(m1, m2)),
-                    ),
-                });
-            }
-        }
-        let shortest = pairs
-            .iter()
-            .flat_map(|p| p.patterns.iter().map(PatternLaw::shortest_time))
-            .fold(f64::INFINITY, f64::min);
-        TimeStepReport {
-            pairs,
-            shortest_contact: shortest,
-            time_step: shortest * DEFAULT_STEP_FRACTION,
-            max_time_step: shortest * MAX_STEP_FRACTION,
-        }
+        self.dem
+            .time_step_report_at(self.reference_impact_speed().speed)
     }
 
     /// Uses the automatic step of [`RodWorld::time_step_report`]; returns it (s). Refused
-    /// when no contact can happen in the scene (nothing to take the step from).
+    /// when no contact can happen in the scene (nothing to take the step from), and when the
+    /// step comes out as zero, subnormal, NaN or above the stability limit (sizes, moduli or
+    /// speeds out of range: the error names the law that asked for it).
     pub fn use_auto_time_step(&mut self) -> Result<f64, DemError> {
-        let dt = self.time_step_report().time_step;
-        if !dt.is_finite() {
+        let speed = self.reference_impact_speed();
+        let report = self.dem.time_step_report_at(speed.speed);
+        let dt = report.time_step;
+        if dt == f64::INFINITY {
             return Err(DemError::invalid(
                 "time_step",
                 "auto",
                 "no contact can happen in this scene: give the step in seconds",
             ));
         }
-        self.configure(dt);
+        if !(dt.is_normal() && dt > 0.0 && dt <= report.max_time_step) {
+            return Err(DemError::invalid(
+                "time_step",
+                "auto",
+                &format!(
+                    "the automatic step would be {} s: {}; check the scene's sizes, \
+                     Young's moduli, densities, gravity and speeds",
+                    impact::num(dt),
+                    self.describe_limit(&report, &speed)
+                ),
+            ));
+        }
+        self.configure(dt, &speed);
         Ok(dt)
     }
 
-    /// Uses the step `dt` (s); refused above [`MAX_STEP_FRACTION`] of the shortest contact.
-    /// Returns a warning if `dt` is longer than the automatic step.
+    /// Uses the step `dt` (s); refused above [`crate::timestep::MAX_STEP_FRACTION`] of the
+    /// shortest contact. Returns a warning if `dt` is longer than the automatic step.
     pub fn set_time_step(&mut self, dt: f64) -> Result<Option<String>, DemError> {
-        let report = self.time_step_report();
+        let speed = self.reference_impact_speed();
+        let report = self.dem.time_step_report_at(speed.speed);
         if !(dt > 0.0 && dt.is_finite()) {
             return Err(DemError::invalid(
                 "time_step",
@@ -290,17 +231,25 @@ impl RodWorld {
                 "must be a positive number of seconds",
             ));
         }
-        if dt > report.max_time_step {
+        if !dt.is_normal() {
+            return Err(DemError::invalid(
+                "time_step",
+                dt,
+                "is subnormal (below 2.2e-308 s): too small to compute with",
+            ));
+        }
+        if !(dt <= report.max_time_step) {
             return Err(DemError::invalid(
                 "time_step",
                 dt,
                 &format!(
-                    "exceeds the stability limit {:.3e} s (1/5 of the shortest contact, {:.3e} s)",
-                    report.max_time_step, report.shortest_contact
+                    "exceeds the stability limit {:.3e} s (1/5 of the shortest contact: {})",
+                    report.max_time_step,
+                    self.describe_limit(&report, &speed)
                 ),
             ));
         }
-        self.configure(dt);
+        self.configure(dt, &speed);
         Ok((dt > report.time_step * 1.000001).then(|| {
             format!(
                 "time step {dt:.3e} s is longer than the automatic {:.3e} s: rebounds may be off by more than 1%",
@@ -309,10 +258,45 @@ impl RodWorld {
         }))
     }
 
-    fn configure(&mut self, dt: f64) {
+    /// Sets the step without checks (the callers checked it), with the impact speed it was
+    /// judged at.
+    fn configure(&mut self, dt: f64, speed: &ImpactSpeed) {
+        // a speed the checks accepted is positive and finite
+        let _ = self.dem.set_impact_speed(speed.speed);
         self.dem
-            .configure(&mut self.physics.integration_parameters, dt);
+            .apply_time_step(&mut self.physics.integration_parameters, dt);
         self.primed = false;
+    }
+
+    /// Which law sets the step, for messages: the pattern, the bodies and its duration, and
+    /// the impact speed if a Hertz law.
+    fn describe_limit(&self, report: &TimeStepReport, speed: &ImpactSpeed) -> String {
+        let Some((pair, law)) = report.limiting() else {
+            return "no contact can happen".to_string();
+        };
+        let materials = self.dem.materials();
+        let other = match (pair.other_shape, pair.other_fixed) {
+            (None, _) => format!("a wall of {}", materials.name(pair.other_material)),
+            (Some(s), fixed) => format!(
+                "a{} rod of {} (r = {} m, L = {} m)",
+                if fixed { " fixed" } else { "" },
+                materials.name(pair.other_material),
+                impact::num(s.radius),
+                impact::num(s.length)
+            ),
+        };
+        let mut text = format!(
+            "the {} contact of a rod of {} (r = {} m, L = {} m) with {other} lasts {} s",
+            law.pattern.name(),
+            materials.name(pair.rod_material),
+            impact::num(pair.rod_shape.radius),
+            impact::num(pair.rod_shape.length),
+            impact::num(law.shortest_time())
+        );
+        if law.pattern.is_hertz() {
+            text.push_str(&format!(" at an impact speed of {}", speed.describe()));
+        }
+        text
     }
 
     /// Switches the world to rapier's own contacts ([`ContactModel::Rapier`]): rapier's default
@@ -359,10 +343,12 @@ impl RodWorld {
         }
         if !self.primed {
             if self.physics.integration_parameters.num_solver_iterations != 1 {
-                // Never configured: the automatic step, or rapier's own if there is none.
-                let dt = self.time_step_report().time_step;
-                let dt = if dt.is_finite() { dt } else { self.time_step() };
-                self.configure(dt);
+                // Never configured: the automatic step, or rapier's own if there is none
+                // (unchecked: call `use_auto_time_step` for the checked step).
+                let speed = self.reference_impact_speed();
+                let dt = self.dem.time_step_report_at(speed.speed).time_step;
+                let dt = if dt.is_normal() { dt } else { self.time_step() };
+                self.configure(dt, &speed);
             }
             // Fill the pair list before the first forces are needed: a step of zero length
             // applies the user changes and runs collision detection without moving anything.
