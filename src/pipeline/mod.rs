@@ -223,6 +223,7 @@ pub struct DemPipeline {
     smallest_radius: f64,
     stock_groups: bool,
     impact_speed: f64,
+    removed: usize,
 }
 
 impl DemPipeline {
@@ -250,6 +251,7 @@ impl DemPipeline {
             smallest_radius: f64::INFINITY,
             stock_groups: false,
             impact_speed: crate::timestep::DEFAULT_IMPACT_SPEED,
+            removed: 0,
         }
     }
 
@@ -496,6 +498,7 @@ impl DemPipeline {
         }
         self.registry.remove(rod.collider);
         self.rods[rod.index].removed = true;
+        self.removed += 1;
         self.stage.remove_rod(rod.index);
         Ok(())
     }
@@ -518,6 +521,11 @@ impl DemPipeline {
     /// The same, to restore a snapshot.
     pub(crate) fn stage_mut(&mut self) -> &mut contacts::ContactStage {
         &mut self.stage
+    }
+
+    /// How many rods have been removed.
+    pub fn removed_rods(&self) -> usize {
+        self.removed
     }
 
     /// Whether rod `index` was removed (`false` for an index that is no rod).

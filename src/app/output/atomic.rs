@@ -1,4 +1,6 @@
-//! Atomic file writing: write a temporary beside the target, fsync, rename over it.
+//! Atomic file writing: write a temporary beside the target, fsync, rename over it; or, where
+//! only a crash of the program (not of the machine) must leave no half-written file (a run's
+//! many VTK frames), the same without the fsync.
 
 use std::fs::{self, File, OpenOptions};
 use std::io::{self, BufWriter, Write};
@@ -34,6 +36,13 @@ fn io_error(path: &Path, source: io::Error) -> OutputError {
 
 /// Folder and file name of `path`; creates the folder if it is missing.
 fn prepare(path: &Path) -> Result<(PathBuf, String), OutputError> {
+    let (dir, name) = split(path)?;
+    fs::create_dir_all(&dir).map_err(|e| io_error(&dir, e))?;
+    Ok((dir, name))
+}
+
+/// Folder and file name of `path`.
+fn split(path: &Path) -> Result<(PathBuf, String), OutputError> {
     let name = path
         .file_name()
         .map(|n| n.to_string_lossy().into_owned())
@@ -47,7 +56,6 @@ fn prepare(path: &Path) -> Result<(PathBuf, String), OutputError> {
         Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
         _ => PathBuf::from("."),
     };
-    fs::create_dir_all(&dir).map_err(|e| io_error(&dir, e))?;
     Ok((dir, name))
 }
 
@@ -98,6 +106,34 @@ pub fn write_atomic(
     file.sync_all().map_err(|e| io_error(path, e))?;
     drop(file);
     commit(&mut tmp, &dir, path)
+}
+
+/// Writes a file whole like [`write_atomic`], without the fsyncs: a reader never sees a
+/// half-written file under `path` and a program that dies leaves none, but after a power
+/// failure the file may be empty or missing. For the many frames of a run, where one fsync
+/// per file costs more than the whole simulation (about 7 ms each on a typical disk).
+pub fn write_replace(
+    path: &Path,
+    write: impl FnOnce(&mut dyn Write) -> io::Result<()>,
+) -> Result<(), OutputError> {
+    let (dir, name) = split(path)?;
+    let mut tmp = TempFile {
+        path: temp_path(&dir, &name, ""),
+        armed: false,
+    };
+    let file = OpenOptions::new()
+        .write(true)
+        .create_new(true)
+        .open(&tmp.path)
+        .map_err(|e| io_error(&tmp.path, e))?;
+    tmp.armed = true;
+    let mut out = BufWriter::new(file);
+    write(&mut out).map_err(|e| io_error(path, e))?;
+    out.flush().map_err(|e| io_error(path, e))?;
+    drop(out);
+    fs::rename(&tmp.path, path).map_err(|e| io_error(path, e))?;
+    tmp.armed = false;
+    Ok(())
 }
 
 /// Writes a PNG image whole, like [`write_atomic`].

@@ -1,9 +1,12 @@
-//! CSV tables of rod trajectories and contacts.
+//! CSV tables of rod trajectories and contacts: written whole ([`write_trajectory_csv`],
+//! [`write_contacts_csv`]) or as a run goes ([`CsvStream`]).
 
-use std::io;
-use std::path::Path;
+use std::fmt::Write as _;
+use std::fs::{File, OpenOptions};
+use std::io::{self, BufWriter, Read, Seek, SeekFrom, Write};
+use std::path::{Path, PathBuf};
 
-use super::{first_non_finite, fmt_num, write_atomic, OutputError};
+use super::{first_non_finite, fmt_num, push_num, write_atomic, OutputError};
 
 /// State of one rod at one time: one row of the trajectory table.
 #[derive(Debug, Clone, PartialEq)]
@@ -82,6 +85,221 @@ fn write_table(path: &Path, header: &[&str], records: Vec<Vec<String>>) -> Resul
     })
 }
 
+/// Where a [`CsvStream`] stands: the bytes and rows written so far (header excluded from
+/// `rows`). A resumed run cuts its file back to a mark.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+pub struct CsvMark {
+    /// Bytes, header included.
+    pub bytes: u64,
+    /// Rows after the header.
+    pub rows: u64,
+}
+
+/// A CSV table written as a run goes: rows are buffered and reach the file only as whole
+/// rows (each row is one write into a buffer that the file receives in whole rows), so the
+/// file always ends at the end of a row, whenever the program stops. A non-finite number is
+/// an error naming the row and column, and writes nothing.
+pub struct CsvStream {
+    path: PathBuf,
+    out: BufWriter<File>,
+    mark: CsvMark,
+    line: String,
+}
+
+impl std::fmt::Debug for CsvStream {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("CsvStream")
+            .field("path", &self.path)
+            .field("mark", &self.mark)
+            .finish()
+    }
+}
+
+/// The buffer between rows and the file (bytes).
+const STREAM_BUFFER: usize = 1 << 16;
+
+impl CsvStream {
+    /// A new table with `header` (an existing file is replaced).
+    pub fn create(path: &Path, header: &[&str]) -> Result<Self, OutputError> {
+        let file = File::create(path).map_err(|e| io_error(path, e))?;
+        let mut stream = CsvStream {
+            path: path.to_path_buf(),
+            out: BufWriter::with_capacity(STREAM_BUFFER, file),
+            mark: CsvMark::default(),
+            line: String::new(),
+        };
+        stream.line = header.join(",");
+        stream.line.push('\n');
+        stream.write_line(false)?;
+        Ok(stream)
+    }
+
+    /// An existing table, cut back to `mark` (rows written after it are dropped); refused if
+    /// the file is shorter than the mark or the mark is not at the end of a row.
+    pub fn reopen(path: &Path, mark: CsvMark) -> Result<Self, OutputError> {
+        let mut file = OpenOptions::new()
+            .read(true)
+            .write(true)
+            .open(path)
+            .map_err(|e| io_error(path, e))?;
+        let len = file.metadata().map_err(|e| io_error(path, e))?.len();
+        let mut last = [0u8];
+        let ends_a_row = mark.bytes > 0
+            && mark.bytes <= len
+            && file
+                .seek(SeekFrom::Start(mark.bytes - 1))
+                .and_then(|_| file.read_exact(&mut last))
+                .is_ok()
+            && last[0] == b'\n';
+        if !ends_a_row {
+            return Err(csv_error(
+                path,
+                format!(
+                    "holds {len} bytes, but the checkpoint expects a table of {} bytes ending \
+                     a row: the folder was changed after the checkpoint",
+                    mark.bytes
+                ),
+            ));
+        }
+        file.set_len(mark.bytes).map_err(|e| io_error(path, e))?;
+        file.seek(SeekFrom::End(0)).map_err(|e| io_error(path, e))?;
+        Ok(CsvStream {
+            path: path.to_path_buf(),
+            out: BufWriter::with_capacity(STREAM_BUFFER, file),
+            mark,
+            line: String::new(),
+        })
+    }
+
+    /// Where the table stands (rows still in the buffer included).
+    pub fn mark(&self) -> CsvMark {
+        self.mark
+    }
+
+    /// The file.
+    pub fn path(&self) -> &Path {
+        &self.path
+    }
+
+    /// Writes the buffered rows to the file; returns the mark.
+    pub fn flush(&mut self) -> Result<CsvMark, OutputError> {
+        self.out.flush().map_err(|e| io_error(&self.path, e))?;
+        Ok(self.mark)
+    }
+
+    fn write_line(&mut self, row: bool) -> Result<(), OutputError> {
+        self.out
+            .write_all(self.line.as_bytes())
+            .map_err(|e| io_error(&self.path, e))?;
+        self.mark.bytes += self.line.len() as u64;
+        self.mark.rows += u64::from(row);
+        Ok(())
+    }
+
+    /// Appends one trajectory row (see [`write_trajectory_csv`] for the columns).
+    pub fn write_trajectory(&mut self, r: &RodSample) -> Result<(), OutputError> {
+        let named = trajectory_values(r);
+        if let Some((name, v)) = first_non_finite(&named) {
+            return Err(csv_error(
+                &self.path,
+                format!(
+                    "row {} (rod {}, time {} s): {name} is {v}",
+                    self.mark.rows, r.rod, r.time
+                ),
+            ));
+        }
+        self.line.clear();
+        push_num(&mut self.line, r.time);
+        let _ = write!(self.line, ",{}", r.rod);
+        for (_, v) in &named[1..] {
+            self.line.push(',');
+            push_num(&mut self.line, *v);
+        }
+        self.line.push('\n');
+        self.write_line(true)
+    }
+
+    /// Appends one contact row (see [`write_contacts_csv`] for the columns).
+    pub fn write_contact(&mut self, r: &ContactSample) -> Result<(), OutputError> {
+        let named = contact_values(r);
+        if let Some((name, v)) = first_non_finite(&named) {
+            return Err(csv_error(
+                &self.path,
+                format!(
+                    "row {} ({} / {}, time {} s): {name} is {v}",
+                    self.mark.rows, r.body1, r.body2, r.time
+                ),
+            ));
+        }
+        self.line.clear();
+        push_num(&mut self.line, r.time);
+        for text in [&r.body1, &r.body2, &r.pattern] {
+            self.line.push(',');
+            push_field(&mut self.line, text);
+        }
+        for (_, v) in &named[1..] {
+            self.line.push(',');
+            push_num(&mut self.line, *v);
+        }
+        self.line.push('\n');
+        self.write_line(true)
+    }
+}
+
+/// A text field, quoted as CSV requires when it holds a comma, a quote or a line break.
+fn push_field(line: &mut String, text: &str) {
+    if text.contains([',', '"', '\n', '\r']) {
+        line.push('"');
+        line.push_str(&text.replace('"', "\"\""));
+        line.push('"');
+    } else {
+        line.push_str(text);
+    }
+}
+
+fn io_error(path: &Path, source: io::Error) -> OutputError {
+    OutputError::Io {
+        path: path.to_path_buf(),
+        source,
+    }
+}
+
+fn trajectory_values(r: &RodSample) -> [(&'static str, f64); 14] {
+    let [x, y, z] = r.position;
+    let [qx, qy, qz, qw] = r.quaternion;
+    let [vx, vy, vz] = r.linvel;
+    let [wx, wy, wz] = r.angvel;
+    [
+        ("time_s", r.time),
+        ("x_m", x),
+        ("y_m", y),
+        ("z_m", z),
+        ("qx", qx),
+        ("qy", qy),
+        ("qz", qz),
+        ("qw", qw),
+        ("vx_m_s", vx),
+        ("vy_m_s", vy),
+        ("vz_m_s", vz),
+        ("wx_rad_s", wx),
+        ("wy_rad_s", wy),
+        ("wz_rad_s", wz),
+    ]
+}
+
+fn contact_values(r: &ContactSample) -> [(&'static str, f64); 7] {
+    let [px, py, pz] = r.point;
+    [
+        ("time_s", r.time),
+        ("overlap_m", r.overlap),
+        ("normal_force_N", r.normal_force),
+        ("tangential_force_N", r.tangential_force),
+        ("px_m", px),
+        ("py_m", py),
+        ("pz_m", pz),
+    ]
+}
+
 /// Writes the trajectory table: one row per sample, in the order given, under the
 /// header
 /// `time_s,rod,x_m,y_m,z_m,qx,qy,qz,qw,vx_m_s,vy_m_s,vz_m_s,wx_rad_s,wy_rad_s,wz_rad_s`
@@ -91,26 +309,7 @@ fn write_table(path: &Path, header: &[&str], records: Vec<Vec<String>>) -> Resul
 pub fn write_trajectory_csv(path: &Path, rows: &[RodSample]) -> Result<(), OutputError> {
     let mut records = Vec::with_capacity(rows.len());
     for (i, r) in rows.iter().enumerate() {
-        let [x, y, z] = r.position;
-        let [qx, qy, qz, qw] = r.quaternion;
-        let [vx, vy, vz] = r.linvel;
-        let [wx, wy, wz] = r.angvel;
-        let named = [
-            ("time_s", r.time),
-            ("x_m", x),
-            ("y_m", y),
-            ("z_m", z),
-            ("qx", qx),
-            ("qy", qy),
-            ("qz", qz),
-            ("qw", qw),
-            ("vx_m_s", vx),
-            ("vy_m_s", vy),
-            ("vz_m_s", vz),
-            ("wx_rad_s", wx),
-            ("wy_rad_s", wy),
-            ("wz_rad_s", wz),
-        ];
+        let named = trajectory_values(r);
         if let Some((name, v)) = first_non_finite(&named) {
             return Err(csv_error(
                 path,
@@ -136,16 +335,7 @@ pub fn write_trajectory_csv(path: &Path, rows: &[RodSample]) -> Result<(), Outpu
 pub fn write_contacts_csv(path: &Path, rows: &[ContactSample]) -> Result<(), OutputError> {
     let mut records = Vec::with_capacity(rows.len());
     for (i, r) in rows.iter().enumerate() {
-        let [px, py, pz] = r.point;
-        let named = [
-            ("time_s", r.time),
-            ("overlap_m", r.overlap),
-            ("normal_force_N", r.normal_force),
-            ("tangential_force_N", r.tangential_force),
-            ("px_m", px),
-            ("py_m", py),
-            ("pz_m", pz),
-        ];
+        let named = contact_values(r);
         if let Some((name, v)) = first_non_finite(&named) {
             return Err(csv_error(
                 path,
@@ -242,6 +432,70 @@ mod tests {
         write_contacts_csv(&path, &[]).unwrap();
         let text = std::fs::read_to_string(&path).unwrap();
         assert_eq!(text.lines().count(), 1);
+    }
+
+    #[test]
+    fn a_stream_writes_the_same_bytes_as_the_whole_table() {
+        let dir = test_dir("csv-stream");
+        let rows: Vec<_> = (0..9).map(rod_sample).collect();
+        let whole = dir.join("whole.csv");
+        write_trajectory_csv(&whole, &rows).unwrap();
+        let streamed = dir.join("streamed.csv");
+        let mut stream = CsvStream::create(&streamed, &TRAJECTORY_HEADER).unwrap();
+        for r in &rows[..4] {
+            stream.write_trajectory(r).unwrap();
+        }
+        let mark = stream.flush().unwrap();
+        assert_eq!(mark.rows, 4);
+        // rows after the mark are dropped on reopening
+        for r in &rows[4..6] {
+            stream.write_trajectory(r).unwrap();
+        }
+        stream.flush().unwrap();
+        drop(stream);
+        let mut stream = CsvStream::reopen(&streamed, mark).unwrap();
+        for r in &rows[4..] {
+            stream.write_trajectory(r).unwrap();
+        }
+        stream.flush().unwrap();
+        assert_eq!(
+            std::fs::read(&whole).unwrap(),
+            std::fs::read(&streamed).unwrap()
+        );
+        // a mark past the end, or not at a row's end, is refused
+        let long = CsvMark {
+            bytes: mark.bytes + 10_000,
+            rows: 99,
+        };
+        let e = CsvStream::reopen(&streamed, long).unwrap_err().to_string();
+        assert!(e.contains("folder was changed"), "{e}");
+        let inside = CsvMark {
+            bytes: mark.bytes - 3,
+            rows: 4,
+        };
+        assert!(CsvStream::reopen(&streamed, inside).is_err());
+    }
+
+    #[test]
+    fn streamed_contacts_match_the_whole_table_and_refuse_nan() {
+        let dir = test_dir("csv-stream-contacts");
+        let rows: Vec<_> = (0..3).map(contact).collect();
+        let whole = dir.join("whole.csv");
+        write_contacts_csv(&whole, &rows).unwrap();
+        let streamed = dir.join("streamed.csv");
+        let mut stream = CsvStream::create(&streamed, &CONTACTS_HEADER).unwrap();
+        for r in &rows {
+            stream.write_contact(r).unwrap();
+        }
+        let mut bad = contact(7);
+        bad.overlap = f64::NAN;
+        let e = stream.write_contact(&bad).unwrap_err().to_string();
+        assert!(e.contains("overlap_m") && e.contains("row 3"), "{e}");
+        stream.flush().unwrap();
+        assert_eq!(
+            std::fs::read(&whole).unwrap(),
+            std::fs::read(&streamed).unwrap()
+        );
     }
 
     #[test]

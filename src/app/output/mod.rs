@@ -1,7 +1,8 @@
 //! Output of simulation results: CSV tables, VTK files for ParaView and PNG plots.
 //!
-//! Every file is written atomically (see [`write_atomic`]): a reader never sees a
-//! half-written file, and a failed write leaves nothing behind.
+//! Every file is written whole (see [`write_atomic`], [`write_replace`]) or, for the tables a
+//! run streams, in whole rows ([`CsvStream`]): a reader never sees a half-written file or
+//! row, and a failed write leaves nothing behind.
 //!
 //! All quantities are SI (metres, seconds, newtons, radians) unless a function says
 //! otherwise; plots of rod layouts show millimetres.
@@ -13,14 +14,15 @@ mod vtk;
 
 use std::path::PathBuf;
 
-pub use atomic::{write_atomic, write_atomic_png};
+pub use atomic::{write_atomic, write_atomic_png, write_replace};
 pub use csv_out::{
-    write_contacts_csv, write_trajectory_csv, ContactSample, RodSample, TRAJECTORY_HEADER,
+    write_contacts_csv, write_trajectory_csv, ContactSample, CsvMark, CsvStream, RodSample,
+    CONTACTS_HEADER, TRAJECTORY_HEADER,
 };
 pub use plot::{
     palette, plot_lines, plot_panels, plot_snapshots, register_fonts, RodOutline, Series,
 };
-pub use vtk::{write_vtk_frame, write_vtk_series, RodPose};
+pub use vtk::{frame_name, write_vtk_frame, write_vtk_series, RodPose, VtkSeries};
 
 /// Errors of output writing; each names the file it is about.
 #[derive(Debug, thiserror::Error)]
@@ -63,6 +65,17 @@ pub(crate) fn fmt_num(v: f64) -> String {
     } else {
         format!("{v:e}")
     }
+}
+
+/// Appends `v` formatted as [`fmt_num`] does, without allocating.
+pub(crate) fn push_num(s: &mut String, v: f64) {
+    use std::fmt::Write as _;
+    let a = v.abs();
+    let _ = if v == 0.0 || !v.is_finite() || (1e-5..1e15).contains(&a) {
+        write!(s, "{v}")
+    } else {
+        write!(s, "{v:e}")
+    };
 }
 
 /// Returns the name of the first non-finite value among `values`, if any.

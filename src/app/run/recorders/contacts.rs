@@ -1,0 +1,148 @@
+//! `contacts.csv`: every contact at every contact sample, under either contact model.
+
+use super::super::recorder::{Frame, Recorder};
+use super::super::{RunError, RunResult};
+use super::{mark_of, mark_value};
+use crate::app::output::{ContactSample, CsvStream, CONTACTS_HEADER};
+use crate::pipeline::ContactOther;
+use crate::world::{ContactModel, RodWorld};
+use rapier3d_f64::geometry::ColliderHandle;
+use std::collections::HashMap;
+use std::path::{Path, PathBuf};
+
+const CSV: &str = "contacts.csv";
+
+/// The contact table.
+pub struct Contacts {
+    every: u64,
+    csv: Option<CsvStream>,
+    /// Collider names under rapier's contacts (its pairs name colliders, not rods).
+    names: HashMap<ColliderHandle, String>,
+}
+
+impl Contacts {
+    /// Samples every `every` steps.
+    pub fn new(every: u64) -> Self {
+        Contacts {
+            every,
+            csv: None,
+            names: HashMap::new(),
+        }
+    }
+}
+
+/// `rodN` or `wallN`.
+fn other_name(other: ContactOther) -> String {
+    match other {
+        ContactOther::Rod(j) => format!("rod{j}"),
+        ContactOther::Wall(w, _) => format!("wall{w}"),
+    }
+}
+
+fn collider_names(world: &RodWorld) -> HashMap<ColliderHandle, String> {
+    let mut names = HashMap::new();
+    for (i, (r, _, _)) in world.dem.rods().enumerate() {
+        names.insert(r.collider, format!("rod{i}"));
+    }
+    for (i, (w, _)) in world.dem.walls().enumerate() {
+        names.insert(w.collider, format!("wall{i}"));
+    }
+    names
+}
+
+impl Recorder for Contacts {
+    fn name(&self) -> &'static str {
+        "contacts"
+    }
+
+    fn files(&self) -> Vec<PathBuf> {
+        vec![CSV.into()]
+    }
+
+    fn interval(&self) -> u64 {
+        self.every
+    }
+
+    fn start(&mut self, dir: Option<&Path>, _frame: &Frame) -> Result<(), RunError> {
+        if let Some(dir) = dir {
+            self.csv = Some(CsvStream::create(&dir.join(CSV), &CONTACTS_HEADER)?);
+        }
+        Ok(())
+    }
+
+    fn resume(&mut self, dir: &Path, state: &serde_json::Value) -> Result<(), RunError> {
+        let path = dir.join(CSV);
+        self.csv = Some(CsvStream::reopen(&path, mark_of(state, "csv", &path)?)?);
+        Ok(())
+    }
+
+    fn sample(&mut self, frame: &Frame) -> Result<(), RunError> {
+        let Some(csv) = &mut self.csv else {
+            return Ok(());
+        };
+        let (world, t) = (frame.world, frame.time);
+        match world.contact_model() {
+            ContactModel::Paper => {
+                for c in world.contacts() {
+                    csv.write_contact(&ContactSample {
+                        time: t,
+                        body1: format!("rod{}", c.rod1),
+                        body2: other_name(c.other),
+                        pattern: c.pattern().name().to_string(),
+                        overlap: c.forces.overlap,
+                        normal_force: c.forces.normal_force,
+                        tangential_force: c.forces.tangential_force.length(),
+                        point: c.forces.point.to_array(),
+                    })?;
+                }
+            }
+            ContactModel::Rapier => {
+                if self.names.is_empty() {
+                    self.names = collider_names(world);
+                }
+                let name = |c: ColliderHandle| {
+                    self.names
+                        .get(&c)
+                        .cloned()
+                        .unwrap_or_else(|| "other".to_string())
+                };
+                let dt = world.time_step();
+                for pair in world.physics.narrow_phase.contact_pairs() {
+                    let Some(c1) = world.physics.colliders.get(pair.collider1) else {
+                        continue;
+                    };
+                    for m in pair.manifolds() {
+                        if m.points.is_empty() {
+                            continue;
+                        }
+                        let impulse: f64 = m.points.iter().map(|p| p.data.impulse).sum();
+                        let overlap = m.points.iter().map(|p| -p.dist).fold(f64::MIN, f64::max);
+                        let point = c1.position().transform_point(m.points[0].local_p1);
+                        csv.write_contact(&ContactSample {
+                            time: t,
+                            body1: name(pair.collider1),
+                            body2: name(pair.collider2),
+                            pattern: "rapier".to_string(),
+                            overlap,
+                            normal_force: impulse / dt,
+                            tangential_force: 0.0,
+                            point: point.to_array(),
+                        })?;
+                    }
+                }
+            }
+        }
+        Ok(())
+    }
+
+    fn flush(&mut self) -> Result<serde_json::Value, RunError> {
+        match &mut self.csv {
+            Some(csv) => Ok(mark_value("csv", csv.flush()?)),
+            None => Ok(serde_json::Value::Null),
+        }
+    }
+
+    fn finish(&mut self, _frame: &Frame, _result: &mut RunResult) -> Result<(), RunError> {
+        self.flush().map(drop)
+    }
+}
