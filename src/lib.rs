@@ -56,8 +56,10 @@
 #[cfg(feature = "app")]
 pub mod app;
 pub mod contact;
+pub mod energy;
 mod error;
 mod hooks;
+pub mod impacts;
 mod material;
 pub mod neighbors;
 mod pipeline;
@@ -68,8 +70,10 @@ pub mod timestep;
 pub mod wall;
 mod world;
 
+pub use energy::{EnergyBalance, EnergyLedger};
 pub use error::{DemError, Problem};
 pub use hooks::{DemHooks, StockHooks};
+pub use impacts::{Impact, ImpactLog};
 pub use material::{Material, MaterialId, MaterialSet, PairProperties};
 pub use pipeline::{
     CandidateSource, ContactOther, ContactRecord, DemPipeline, DemSettings, RodHandle, WallHandle,

@@ -20,11 +20,28 @@ use std::path::Path;
 #[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct SinkSpec {
+    /// A name for the output files (`sink_<name>.csv`); absent: `sink<index>`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub name: Option<String>,
     /// Rods whose centre is inside are removed.
     pub region: Region,
     /// Interval (s) at which the totals are sampled into the series; absent: no series.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub interval: Option<f64>,
+}
+
+/// A sink's state in a checkpoint ([`Sink::state`]).
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SinkState {
+    /// Rods removed.
+    pub count: u64,
+    /// Their mass (kg).
+    pub mass: f64,
+    /// The samples: time (s), count, mass (kg).
+    pub series: Vec<[f64; 3]>,
+    /// The next sample's index.
+    pub due: u64,
 }
 
 /// A sink in a run.
@@ -112,6 +129,32 @@ impl Sink {
             self.due += 1;
         }
         true
+    }
+
+    /// What a resumed run needs: the totals, the samples and the next sample's index.
+    pub fn state(&self) -> SinkState {
+        SinkState {
+            count: self.count,
+            mass: self.mass,
+            series: self
+                .series
+                .iter()
+                .map(|s| [s.time, s.count, s.mass])
+                .collect(),
+            due: self.due,
+        }
+    }
+
+    /// Continues from a [`Sink::state`].
+    pub fn set_state(&mut self, state: &SinkState) {
+        self.count = state.count;
+        self.mass = state.mass;
+        self.series = state
+            .series
+            .iter()
+            .map(|&[time, count, mass]| FlowSample { time, count, mass })
+            .collect();
+        self.due = state.due;
     }
 
     /// The totals sampled so far.

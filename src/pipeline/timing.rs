@@ -31,6 +31,11 @@ impl DemPipeline {
             let (r, l) = (rod.shape.radius.to_bits(), rod.shape.length.to_bits());
             *exact.entry((r, l, rod.material, rod.fixed)).or_default() += 1;
         }
+        for &(shape, material) in &self.expected_rods {
+            let (r, l) = (shape.radius.to_bits(), shape.length.to_bits());
+            // as if two were present, so the kind meets itself
+            *exact.entry((r, l, material, false)).or_default() += 2;
+        }
         let kind = |&(r, l, m, f): &Key| {
             let shape = RodShape {
                 radius: f64::from_bits(r),
@@ -61,6 +66,13 @@ impl DemPipeline {
             }
         }
         out
+    }
+
+    /// Declares a kind of rod that will be added during the run (e.g. by a pour), so that
+    /// the automatic step ([`DemPipeline::time_step_report`]) is judged with it as if two
+    /// such rods were present.
+    pub fn expect_rods(&mut self, shape: RodShape, material: MaterialId) {
+        self.expected_rods.push((shape, material));
     }
 
     /// The laws between every pair of body kinds present and the step they call for, with

@@ -32,12 +32,15 @@
 
 use super::{ContactModel, RodWorld};
 use crate::contact::ContactState;
+use crate::energy::{EnergyLedger, LedgerSnapshot};
 use crate::error::DemError;
 use crate::material::{Material, MaterialId, MaterialSet, PairProperties};
 use crate::neighbors::{RodPair, WallPair};
 use crate::pipeline::DemSettings;
-use crate::rod::RodBuilder;
-use crate::wall::{Feature, MeshSides, MeshWall, WallBuilder, WallMesh, WallShape};
+use crate::rod::{RodBuilder, RodShape};
+use crate::wall::{
+    Feature, MeshSides, MeshWall, MotionPhase, WallBuilder, WallMesh, WallMotion, WallShape,
+};
 use rapier3d_f64::dynamics::{RigidBody, RigidBodyType};
 use rapier3d_f64::math::{Pose, Rotation, Vector};
 use serde::{Deserialize, Serialize};
@@ -47,7 +50,7 @@ use std::sync::Arc;
 pub const WORLD_SNAPSHOT_FORMAT: &str = "rapier-rods world";
 
 /// The snapshot layout this build writes and reads (see the module doc's version rule).
-pub const WORLD_SNAPSHOT_VERSION: u32 = 1;
+pub const WORLD_SNAPSHOT_VERSION: u32 = 2;
 
 /// Why a snapshot could not be taken or loaded.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -125,6 +128,49 @@ pub struct WorldSnapshot {
     pub rod_contacts: Vec<RodContactSnapshot>,
     /// The states of the rod-wall contacts (only those with a state).
     pub wall_contacts: Vec<WallContactSnapshot>,
+    /// The moving walls' schedules ([`RodWorld::moving_walls`]).
+    pub moving_walls: Vec<MovingWallSnapshot>,
+    /// The kinds of rod declared to come during the run ([`RodWorld::expect_rods`]).
+    pub expected_rods: Vec<ExpectedRodSnapshot>,
+    /// The energy ledger ([`crate::energy`]).
+    pub energy_ledger: LedgerSnapshot,
+}
+
+/// A moving wall's schedule.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MovingWallSnapshot {
+    /// The wall's index.
+    pub wall: usize,
+    /// Its phases: velocity (m/s), angular velocity (rad/s), start and end (s; an end of
+    /// `null` is for ever).
+    pub phases: Vec<PhaseSnapshot>,
+}
+
+/// One phase of a wall's schedule.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PhaseSnapshot {
+    /// Velocity of the wall's origin (m/s).
+    pub linvel: [f64; 3],
+    /// Angular velocity (rad/s).
+    pub angvel: [f64; 3],
+    /// Start (s).
+    pub start: f64,
+    /// End (s); `None`: for ever.
+    pub end: Option<f64>,
+}
+
+/// A kind of rod expected during the run.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ExpectedRodSnapshot {
+    /// Radius (m).
+    pub radius: f64,
+    /// Cylinder length (m).
+    pub length: f64,
+    /// Material id.
+    pub material: usize,
 }
 
 /// A material and its name.
@@ -526,6 +572,34 @@ impl RodWorld {
                     }
                 })
                 .collect(),
+            moving_walls: self
+                .moving_walls
+                .iter()
+                .map(|(w, m)| MovingWallSnapshot {
+                    wall: w.index,
+                    phases: m
+                        .phases()
+                        .iter()
+                        .map(|p| PhaseSnapshot {
+                            linvel: array(p.linvel),
+                            angvel: array(p.angvel),
+                            start: p.start,
+                            end: p.end.is_finite().then_some(p.end),
+                        })
+                        .collect(),
+                })
+                .collect(),
+            expected_rods: self
+                .dem
+                .expected_rods()
+                .iter()
+                .map(|(shape, m)| ExpectedRodSnapshot {
+                    radius: shape.radius,
+                    length: shape.length,
+                    material: m.0,
+                })
+                .collect(),
+            energy_ledger: self.dem.energy_ledger().snapshot(),
         })
     }
 
@@ -612,6 +686,41 @@ impl RodWorld {
                 .set_rod_memory(i, (vector(v), vector(w)), r.had_force);
         }
         world.restore_contacts(snapshot)?;
+        for (k, m) in snapshot.moving_walls.iter().enumerate() {
+            let what = format!("moving_walls[{k}]");
+            if m.wall >= snapshot.walls.len() {
+                return Err(SnapshotError::Inconsistent {
+                    what,
+                    reason: format!("wall {} is not one of the {} walls", m.wall, snapshot.walls.len()),
+                });
+            }
+            let phases = m
+                .phases
+                .iter()
+                .map(|p| MotionPhase {
+                    linvel: vector(p.linvel),
+                    angvel: vector(p.angvel),
+                    start: p.start,
+                    end: p.end.unwrap_or(f64::INFINITY),
+                })
+                .collect();
+            let motion = WallMotion::new(phases, &what)?;
+            let handle = world.dem.wall_entry(m.wall).handle;
+            world.set_wall_motion(handle, motion)?;
+        }
+        for (k, e) in snapshot.expected_rods.iter().enumerate() {
+            let id = material(e.material, format!("expected_rods[{k}].material"))?;
+            world.expect_rods(
+                RodShape {
+                    radius: e.radius,
+                    length: e.length,
+                },
+                id,
+            );
+        }
+        world
+            .dem
+            .set_energy_ledger(EnergyLedger::from_snapshot(&snapshot.energy_ledger));
         if let Some(dt) = snapshot.time_step {
             world.dem.set_impact_speed(snapshot.step_impact_speed)?;
             world

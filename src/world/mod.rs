@@ -15,7 +15,7 @@ use crate::material::{MaterialId, MaterialSet};
 use crate::pipeline::{ContactRecord, DemPipeline, DemSettings, RodHandle, WallHandle};
 use crate::rod::{RodBuilder, RodShape};
 use crate::timestep::PatternLaw;
-use crate::wall::WallBuilder;
+use crate::wall::{WallBuilder, WallMotion};
 use rapier3d_f64::dynamics::RigidBody;
 use rapier3d_f64::math::Vector;
 use rapier3d_f64::pipeline::PhysicsWorld;
@@ -53,10 +53,13 @@ pub struct PairLaws {
 }
 
 /// Which contacts act between rods and walls.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
+#[derive(
+    Clone, Copy, Debug, Default, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize,
+)]
 #[serde(rename_all = "snake_case")]
 pub enum ContactModel {
-    /// The paper's compliant laws, through the DEM.
+    /// The paper's compliant laws, through the DEM (the default).
+    #[default]
     Paper,
     /// Rapier's own constraint contacts, with the pair table's friction and restitution, at
     /// rapier's usual step ([`STOCK_TIME_STEP`]) and substeps.
@@ -85,6 +88,8 @@ pub struct RodWorld {
     steps: u64,
     primed: bool,
     model: ContactModel,
+    /// The moving walls and their schedules.
+    moving_walls: Vec<(WallHandle, WallMotion)>,
 }
 
 impl RodWorld {
@@ -112,6 +117,7 @@ impl RodWorld {
             steps: 0,
             primed: false,
             model: ContactModel::Paper,
+            moving_walls: Vec::new(),
         }
     }
 
@@ -167,11 +173,75 @@ impl RodWorld {
         )
     }
 
-    /// Adds a wall.
+    /// Adds a wall; a moving one ([`WallBuilder::moving`]) follows its schedule from now on.
     pub fn insert_wall(&mut self, wall: WallBuilder) -> Result<WallHandle, DemError> {
         let p = &mut self.physics;
         self.primed = false;
-        self.dem.insert_wall(wall, &mut p.bodies, &mut p.colliders)
+        let motion = wall.motion.clone();
+        let handle = self
+            .dem
+            .insert_wall(wall, &mut p.bodies, &mut p.colliders)?;
+        if let Some(m) = motion {
+            self.moving_walls.push((handle, m));
+        }
+        Ok(handle)
+    }
+
+    /// Gives a wall whose body is velocity-based kinematic (e.g. one registered with
+    /// [`DemPipeline::register_wall`]) a schedule, replacing any it had. Refused for a wall of
+    /// this world without such a body.
+    pub fn set_wall_motion(
+        &mut self,
+        wall: WallHandle,
+        motion: WallMotion,
+    ) -> Result<(), DemError> {
+        let field = format!("walls[{}].motion", wall.index);
+        let ours = self.dem.walls().any(|(w, _)| w == wall);
+        let kinematic = wall
+            .body
+            .and_then(|b| self.physics.bodies.get(b))
+            .is_some_and(|b| {
+                b.body_type() == rapier3d_f64::dynamics::RigidBodyType::KinematicVelocityBased
+            });
+        if !(ours && kinematic) {
+            return Err(DemError::invalid(
+                field,
+                format!("{wall:?}"),
+                "only a wall of this world on a velocity-based kinematic body can move",
+            ));
+        }
+        self.moving_walls.retain(|(w, _)| *w != wall);
+        self.moving_walls.push((wall, motion));
+        Ok(())
+    }
+
+    /// The moving walls and their schedules.
+    pub fn moving_walls(&self) -> &[(WallHandle, WallMotion)] {
+        &self.moving_walls
+    }
+
+    /// Declares a kind of rod that will be added during the run (e.g. by a pour), so that
+    /// the automatic step ([`RodWorld::time_step_report`]) is judged with it as if two such
+    /// rods were present.
+    pub fn expect_rods(&mut self, shape: RodShape, material: MaterialId) {
+        self.dem.expect_rods(shape, material);
+    }
+
+    /// Sets every moving wall's velocities for the step from now (see [`WallMotion`]).
+    fn move_walls(&mut self) {
+        let (t, dt) = (self.time, self.physics.integration_parameters.dt);
+        for (wall, motion) in &self.moving_walls {
+            let Some(body) = wall.body.and_then(|b| self.physics.bodies.get_mut(b)) else {
+                continue;
+            };
+            let (v, w) = motion.step_velocity(t, dt);
+            if body.linvel() != v {
+                body.set_linvel(v, true);
+            }
+            if body.angvel() != w {
+                body.set_angvel(w, true);
+            }
+        }
     }
 
     /// The walls, in insertion order, with their materials.
@@ -336,6 +406,7 @@ impl RodWorld {
     /// One DEM step: contact forces, then rapier's step with the DEM hooks.
     pub fn step(&mut self) {
         if self.model == ContactModel::Rapier {
+            self.move_walls();
             self.physics.step_with_events(&self.dem.stock_hooks(), &());
             self.time += self.physics.integration_parameters.dt;
             self.steps += 1;
@@ -360,6 +431,7 @@ impl RodWorld {
             self.physics.integration_parameters.dt = dt;
             self.primed = true;
         }
+        self.move_walls();
         let p = &mut self.physics;
         self.dem.apply_forces(
             &p.integration_parameters,
@@ -421,6 +493,29 @@ impl RodWorld {
                 }
             })
             .sum()
+    }
+
+    /// The energy balance of the rods (see [`crate::energy`]): under the paper's laws at the
+    /// positions of the last step's contacts ([`RodWorld::contact_time`]), every term with
+    /// the dissipation integrated since the start; under rapier's contacts, only the kinetic
+    /// and gravitational terms, at [`RodWorld::time`] (what rapier's contacts dissipate is
+    /// the balance's drift).
+    pub fn energy(&self) -> crate::energy::EnergyBalance {
+        let mut balance = self.dem.energy(&self.physics.bodies, self.physics.gravity);
+        if self.model == ContactModel::Rapier {
+            balance.time = self.time;
+        }
+        balance
+    }
+
+    /// The time of the positions at which the last step's contacts were computed (s): one
+    /// step before [`RodWorld::time`] under the paper's laws (the forces of a step come from
+    /// the positions at its start), [`RodWorld::time`] under rapier's contacts.
+    pub fn contact_time(&self) -> f64 {
+        match self.model {
+            ContactModel::Paper if self.steps > 0 => self.dem.contact_time(),
+            _ => self.time,
+        }
     }
 
     /// Elastic energy stored in the contacts of the last step (J).

@@ -163,6 +163,13 @@ impl Pourer {
         self.count
     }
 
+    /// The kinds of rod (shape, material) that bound the pour's step: every corner of its
+    /// (radius, length) range with every material it can draw (see
+    /// [`RodDistribution::corner_kinds`]).
+    pub fn kinds(&self) -> Vec<(crate::rod::RodShape, crate::material::MaterialId)> {
+        self.rods.corner_kinds()
+    }
+
     /// Rods inserted so far.
     pub fn poured(&self) -> u64 {
         self.next
@@ -185,6 +192,14 @@ impl Pourer {
             n += 1;
         }
         n
+    }
+
+    /// Continues a pour that had inserted `poured` rods (see [`Pourer::poured`]): all a
+    /// resumed run needs, as each rod's random stream is drawn from the seed and its index
+    /// and the placer's buffers are refilled at each call.
+    pub fn set_poured(&mut self, poured: u64) {
+        self.next = poured.min(self.count);
+        self.inserted.clear();
     }
 
     /// The handles of the rods the last call inserted.

@@ -22,6 +22,9 @@ use std::path::Path;
 #[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct MeasureSpec {
+    /// A name for the output files (`measure_<name>.csv`); absent: `measure<index>`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub name: Option<String>,
     /// The region measured.
     pub region: Region,
     /// Sampling interval (s), > 0.
@@ -78,6 +81,16 @@ pub const COLUMNS: [&str; 13] = [
     "kinetic_rotational",
     "kinetic_total",
 ];
+
+/// A measurement's state in a checkpoint ([`Recorder::state`]).
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MeasureState {
+    /// Samples due so far.
+    pub samples_taken: u64,
+    /// The rows.
+    pub rows: Vec<[Option<f64>; 12]>,
+}
 
 /// Samples the measurements at an interval (see [`MeasureSpec`]).
 #[derive(Clone, Debug)]
@@ -198,6 +211,62 @@ impl Recorder {
             kinetic_translational: ke.translational,
             kinetic_rotational: ke.rotational,
         }
+    }
+
+    /// What a resumed run needs: the samples so far (each as its [`COLUMNS`] but the last,
+    /// an undefined value as `None`) and how many were due.
+    pub fn state(&self) -> MeasureState {
+        MeasureState {
+            samples_taken: self.samples_taken,
+            rows: self
+                .rows
+                .iter()
+                .map(|r| {
+                    let d = r.director;
+                    [
+                        Some(r.time),
+                        Some(r.rods as f64),
+                        Some(r.volume_fraction),
+                        Some(r.coordination),
+                        Some(r.wall_coordination),
+                        r.s2,
+                        d.map(|d| d.x),
+                        d.map(|d| d.y),
+                        d.map(|d| d.z),
+                        r.mean_angle_deg,
+                        Some(r.kinetic_translational),
+                        Some(r.kinetic_rotational),
+                    ]
+                })
+                .collect(),
+        }
+    }
+
+    /// Continues from a [`Recorder::state`].
+    pub fn set_state(&mut self, state: &MeasureState) {
+        self.samples_taken = state.samples_taken;
+        self.rows = state
+            .rows
+            .iter()
+            .map(|v| {
+                let f = |k: usize| v[k].unwrap_or(f64::NAN);
+                MeasureRow {
+                    time: f(0),
+                    rods: f(1) as usize,
+                    volume_fraction: f(2),
+                    coordination: f(3),
+                    wall_coordination: f(4),
+                    s2: v[5],
+                    director: match (v[6], v[7], v[8]) {
+                        (Some(x), Some(y), Some(z)) => Some(Vector::new(x, y, z)),
+                        _ => None,
+                    },
+                    mean_angle_deg: v[9],
+                    kinetic_translational: f(10),
+                    kinetic_rotational: f(11),
+                }
+            })
+            .collect();
     }
 
     /// The samples so far.

@@ -20,7 +20,8 @@ pub use csv_out::{
     CONTACTS_HEADER, TRAJECTORY_HEADER,
 };
 pub use plot::{
-    palette, plot_lines, plot_panels, plot_snapshots, register_fonts, RodOutline, Series,
+    palette, plot_lines, plot_panels, plot_panels_own_y, plot_snapshots, register_fonts,
+    RodOutline, Series,
 };
 pub use vtk::{frame_name, write_vtk_frame, write_vtk_series, RodPose, VtkSeries};
 
