@@ -38,6 +38,8 @@ fn run_both_laws(
             progress_group: Some(group.clone()),
             duration: None,
             label: Some(format!("{stem} ({law})")),
+            force: true,
+            ..RunOptions::default()
         };
         runs.push(LabelledRun {
             label: format!("{stem}/{law}"),

@@ -153,7 +153,8 @@ fn other_versions_formats_and_stock_contacts_are_refused() {
             found: WORLD_SNAPSHOT_VERSION + 1
         }
     );
-    assert!(e.to_string().contains("reads version 1 only"), "{e}");
+    let expected = format!("reads version {WORLD_SNAPSHOT_VERSION} only");
+    assert!(e.to_string().contains(&expected), "{e}");
     let mut s = w.save().unwrap();
     s.format = "something else".into();
     assert!(matches!(

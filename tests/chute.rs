@@ -18,6 +18,7 @@ fn options(model: ContactModel, out: Option<&Path>, duration: f64) -> RunOptions
         progress_group: None,
         duration: Some(duration),
         label: None,
+        ..RunOptions::default()
     }
 }
 

@@ -20,7 +20,7 @@ fn floor_world(props: PairProperties, g: f64) -> (RodWorld, MaterialId) {
     materials.set_default_pair(props).unwrap();
     let (brass, abs) = (materials.id("brass").unwrap(), materials.id("abs").unwrap());
     let mut w = RodWorld::new(materials);
-    w.set_gravity(Vector::new(0.0, 0.0, -g));
+    w.set_gravity(Vector::new(0.0, 0.0, -g)).unwrap();
     w.insert_wall(WallBuilder::plane(Vector::ZERO, Vector::Z, abs))
         .unwrap();
     (w, brass)

@@ -22,7 +22,7 @@ fn floor_world(restitution: f64) -> (RodWorld, MaterialId) {
         .unwrap();
     let (brass, abs) = (materials.id("brass").unwrap(), materials.id("abs").unwrap());
     let mut w = RodWorld::new(materials);
-    w.set_gravity(Vector::new(0.0, 0.0, -G));
+    w.set_gravity(Vector::new(0.0, 0.0, -G)).unwrap();
     w.insert_wall(WallBuilder::plane(Vector::ZERO, Vector::Z, abs))
         .unwrap();
     (w, brass)

@@ -17,8 +17,8 @@ fn world(mu: f64, settings: DemSettings) -> (RodWorld, MaterialId) {
         .insert("soft", Material::new(1e7, 0.3, 1000.0).unwrap())
         .unwrap();
     m.set_default_pair(PairProperties::new(mu, 0.5)).unwrap();
-    let mut w = RodWorld::with_settings(m, settings);
-    w.set_gravity(Vector::new(0.0, 0.0, -G));
+    let mut w = RodWorld::with_settings(m, settings).unwrap();
+    w.set_gravity(Vector::new(0.0, 0.0, -G)).unwrap();
     (w, id)
 }
 
