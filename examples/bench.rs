@@ -130,7 +130,10 @@ fn rows_on_floor(n: usize, narrow_phase: bool, packed: bool, pitch: f64, sink: f
     let upper = R + ((2.0 * R).powi(2) - (0.5 * pitch).powi(2)).sqrt();
     // whole columns of 50 below, with room for the rest in their 49 grooves each
     let lower_count = if packed {
-        (1..).map(|c| 50 * c).find(|&l| l + l / 50 * 49 >= n).unwrap()
+        (1..)
+            .map(|c| 50 * c)
+            .find(|&l| l + l / 50 * 49 >= n)
+            .unwrap()
     } else {
         n
     };
@@ -274,7 +277,10 @@ fn main() {
                         .map(|(i, r)| (i, w.physics.bodies[r.0.body].linvel().length()))
                         .fold((0, 0.0), |a, b| if b.1 > a.1 { b } else { a });
                     let p = w.physics.bodies[w.dem.rods().nth(i).unwrap().0.body].translation();
-                    println!("step {k}: fastest rod {i} at {v:.3e} m/s, at {p:?}; {} contacts", w.contacts().len());
+                    println!(
+                        "step {k}: fastest rod {i} at {v:.3e} m/s, at {p:?}; {} contacts",
+                        w.contacts().len()
+                    );
                 }
             }
             return;

@@ -162,11 +162,12 @@ fn other_versions_formats_and_stock_contacts_are_refused() {
         Err(SnapshotError::Format { .. })
     ));
     let mut s = w.save().unwrap();
-    s.rod_contacts.push(rapier_rods::snapshot::RodContactSnapshot {
-        i: 2,
-        j: 99,
-        state: ContactState::default(),
-    });
+    s.rod_contacts
+        .push(rapier_rods::snapshot::RodContactSnapshot {
+            i: 2,
+            j: 99,
+            state: ContactState::default(),
+        });
     let e = RodWorld::load(&s).err().unwrap().to_string();
     assert!(e.contains("rod_contacts[0]"), "{e}");
     let mut stock = incline();

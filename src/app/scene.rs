@@ -683,6 +683,9 @@ fn check_direction(field: &str, v: [f64; 3]) -> Result<Vector, DemError> {
     Ok(u / len)
 }
 
+/// The longest scene name (characters): a title, not a document.
+pub const MAX_NAME_CHARS: usize = 1000;
+
 fn check_positive(field: &str, v: f64, reason: &str) -> Result<(), DemError> {
     if v > 0.0 && v.is_finite() {
         Ok(())
@@ -760,6 +763,19 @@ impl Scene {
     /// the time step (automatic or given).
     pub fn build(&self) -> Result<BuiltScene, SceneError> {
         let mut warnings = Vec::new();
+        if let Some(name) = &self.name {
+            let chars = name.chars().count();
+            if chars > MAX_NAME_CHARS {
+                // it heads every plot and the progress bar: drawing megabytes of title text
+                // takes minutes
+                return Err(DemError::invalid(
+                    "name",
+                    format!("({chars} characters)"),
+                    &format!("is too long: at most {MAX_NAME_CHARS} characters"),
+                )
+                .into());
+            }
+        }
         let materials = self.material_set()?;
         let known = || materials_list(&self.materials);
         let material_id = |field: &str, name: &str| -> Result<MaterialId, DemError> {

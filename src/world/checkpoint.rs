@@ -691,7 +691,11 @@ impl RodWorld {
             if m.wall >= snapshot.walls.len() {
                 return Err(SnapshotError::Inconsistent {
                     what,
-                    reason: format!("wall {} is not one of the {} walls", m.wall, snapshot.walls.len()),
+                    reason: format!(
+                        "wall {} is not one of the {} walls",
+                        m.wall,
+                        snapshot.walls.len()
+                    ),
                 });
             }
             let phases = m

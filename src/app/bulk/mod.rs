@@ -142,7 +142,11 @@ impl BulkRun {
         let counts = [
             (self.pours.len(), state.poured.len(), "pours"),
             (self.sinks.len(), state.sinks.len(), "sinks"),
-            (self.recorders.len(), state.measurements.len(), "measurements"),
+            (
+                self.recorders.len(),
+                state.measurements.len(),
+                "measurements",
+            ),
         ];
         for (have, saved, what) in counts {
             if have != saved {

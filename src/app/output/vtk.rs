@@ -427,8 +427,7 @@ impl VtkSeries {
             "<VTKFile type=\"Collection\" version=\"0.1\" byte_order=\"LittleEndian\">"
         );
         let _ = writeln!(pvd, "  <Collection>");
-        let mut series =
-            String::from("{\n  \"file-series-version\" : \"1.0\",\n  \"files\" : [\n");
+        let mut series = String::from("{\n  \"file-series-version\" : \"1.0\",\n  \"files\" : [\n");
         for (k, time) in self.times.iter().enumerate() {
             let _ = writeln!(
                 pvd,
@@ -501,7 +500,12 @@ mod tests {
                 fixed: i == 0,
                 velocity: [0.1 * i as f64, 0.0, -0.5],
                 contacts: i as u32,
-                ..RodPose::at_rest([0.01 * i as f64, 0.0, 0.002], [1.0, 0.0, 0.0], 0.0565, 0.002)
+                ..RodPose::at_rest(
+                    [0.01 * i as f64, 0.0, 0.002],
+                    [1.0, 0.0, 0.0],
+                    0.0565,
+                    0.002,
+                )
             })
             .collect()
     }
@@ -606,9 +610,15 @@ mod tests {
         let after = |name: &str| -> Vec<String> {
             let lines: Vec<&str> = vtk.lines().collect();
             let at = lines.iter().position(|l| l.starts_with(name)).unwrap();
-            lines[at + 1..at + 4].iter().map(|s| s.to_string()).collect()
+            lines[at + 1..at + 4]
+                .iter()
+                .map(|s| s.to_string())
+                .collect()
         };
-        assert_eq!(after("VECTORS velocity double"), ["0 0 -0.5", "0.1 0 -0.5", "0.2 0 -0.5"]);
+        assert_eq!(
+            after("VECTORS velocity double"),
+            ["0 0 -0.5", "0.1 0 -0.5", "0.2 0 -0.5"]
+        );
         // the axis is written as a unit vector
         assert_eq!(after("VECTORS axis double")[2], "0 0 1");
         assert_eq!(after("VECTORS force double")[1], "0 0 1.5");

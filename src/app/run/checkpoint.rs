@@ -100,7 +100,9 @@ impl Checkpoint {
         if format != CHECKPOINT_FORMAT {
             return Err(bad(
                 path,
-                format!("not a checkpoint: format = \"{format}\" (expected \"{CHECKPOINT_FORMAT}\")"),
+                format!(
+                    "not a checkpoint: format = \"{format}\" (expected \"{CHECKPOINT_FORMAT}\")"
+                ),
             ));
         }
         let version = value.get("version").and_then(|v| v.as_u64());

@@ -38,8 +38,8 @@ pub fn prepare(dir: &Path, files: &[PathBuf], force: bool) -> Result<(), RunErro
     std::fs::create_dir_all(dir)
         .map_err(|e| folder_error(dir, format!("cannot be created: {e}")))?;
     check_writable(dir)?;
-    let entries = std::fs::read_dir(dir)
-        .map_err(|e| folder_error(dir, format!("cannot be read: {e}")))?;
+    let entries =
+        std::fs::read_dir(dir).map_err(|e| folder_error(dir, format!("cannot be read: {e}")))?;
     let mut earlier: Vec<PathBuf> = entries
         .flatten()
         .filter(|e| is_run_file(&e.file_name().to_string_lossy(), files))
@@ -53,7 +53,12 @@ pub fn prepare(dir: &Path, files: &[PathBuf], force: bool) -> Result<(), RunErro
         let names: Vec<String> = earlier
             .iter()
             .take(5)
-            .map(|p| p.file_name().unwrap_or_default().to_string_lossy().into_owned())
+            .map(|p| {
+                p.file_name()
+                    .unwrap_or_default()
+                    .to_string_lossy()
+                    .into_owned()
+            })
             .collect();
         let more = match earlier.len() {
             n if n > 5 => format!(" and {} more", n - 5),

@@ -84,7 +84,11 @@ impl GuardSpec {
             ("guards.energy_growth", self.energy_growth),
         ] {
             if !(v > 0.0 && v.is_finite()) {
-                return Err(DemError::invalid(field, v, "must be a positive finite number"));
+                return Err(DemError::invalid(
+                    field,
+                    v,
+                    "must be a positive finite number",
+                ));
             }
         }
         if self.max_steps < 1.0 {

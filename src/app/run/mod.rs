@@ -22,7 +22,9 @@ pub mod signal;
 mod stepper;
 
 pub use action::Action;
-pub use checkpoint::{Checkpoint, RunSettings, CHECKPOINT_FILE, CHECKPOINT_FORMAT, CHECKPOINT_VERSION};
+pub use checkpoint::{
+    Checkpoint, RunSettings, CHECKPOINT_FILE, CHECKPOINT_FORMAT, CHECKPOINT_VERSION,
+};
 pub use compare::{comparison_table, plot_x_history, write_comparison, x_series, LabelledRun};
 pub use error::RunError;
 pub use guards::{GuardSpec, GuardState};
@@ -136,8 +138,10 @@ pub struct RunSummary {
     pub checkpoint: Option<PathBuf>,
     /// The guards' thresholds.
     pub guards: GuardSpec,
-    /// Warnings from the scene and the guards.
+    /// Warnings from the scene.
     pub warnings: Vec<String>,
+    /// Warnings from the guards (printed on stderr when raised).
+    pub guard_warnings: Vec<String>,
 }
 
 /// The result of a run: the summary and the sampled x histories.

@@ -56,10 +56,17 @@ pub fn recorders(ctx: &RunContext) -> Vec<Box<dyn Recorder>> {
         .chute
         .map(|c| ((0.0, c.length), (-0.5 * c.width, 0.5 * c.width)));
     let mut list: Vec<Box<dyn Recorder>> = Vec::new();
-    list.push(Box::new(Trajectory::new(ctx.every(out.sample_interval), ctx.label.clone())));
+    list.push(Box::new(Trajectory::new(
+        ctx.every(out.sample_interval),
+        ctx.label.clone(),
+    )));
     list.push(Box::new(Contacts::new(ctx.every(out.contact_interval))));
     list.push(Box::new(VtkFrames::new(ctx.every(out.vtk_interval))));
-    list.push(Box::new(Snapshots::new((ctx.total_steps / 5).max(1), snapshot_title, extent)));
+    list.push(Box::new(Snapshots::new(
+        (ctx.total_steps / 5).max(1),
+        snapshot_title,
+        extent,
+    )));
     list.push(Box::new(Statistics::new()));
     list.push(Box::new(Geometry::new()));
     list.push(Box::new(BulkFiles::new(ctx.bulk.clone())));

@@ -244,7 +244,10 @@ impl Run {
             a.restore(state)?;
         }
         for r in &mut recorders {
-            let state = cp.recorders.get(r.name()).unwrap_or(&serde_json::Value::Null);
+            let state = cp
+                .recorders
+                .get(r.name())
+                .unwrap_or(&serde_json::Value::Null);
             r.resume(&dir, state)?;
         }
         let energy_source =
@@ -401,7 +404,10 @@ impl Run {
     /// Flushes every recorder and writes `checkpoint.json`: of the current state, or of
     /// `last_good`.
     fn write_checkpoint(&mut self, last_good: Option<LastGood>) -> Result<PathBuf, RunError> {
-        let dir = self.dir.clone().expect("checkpoints are written into the run's folder");
+        let dir = self
+            .dir
+            .clone()
+            .expect("checkpoints are written into the run's folder");
         let mut states = BTreeMap::new();
         for r in &mut self.recorders {
             states.insert(r.name().to_string(), r.flush()?);
@@ -490,7 +496,7 @@ impl Run {
         s.checkpoint = self.checkpoint.clone();
         s.guards = self.guards.spec;
         s.warnings = self.scene_warnings.clone();
-        s.warnings.extend(g.warnings.iter().cloned());
+        s.guard_warnings = g.warnings.clone();
         if let Some(dir) = &self.dir {
             let json = serde_json::to_string_pretty(&result.summary).expect("summary serialises");
             write_atomic(&dir.join("summary.json"), |w| w.write_all(json.as_bytes()))?;

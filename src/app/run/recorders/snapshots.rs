@@ -109,7 +109,13 @@ impl Recorder for Snapshots {
                 let rb = frame.world.rod_body(h);
                 let (c, a) = (rb.translation(), *rb.rotation() * Vector::Z);
                 let fixed = frame.rods.fixed[i];
-                ([c.x, c.y], [a.x, a.y], 0.5 * shape.length, shape.radius, fixed)
+                (
+                    [c.x, c.y],
+                    [a.x, a.y],
+                    0.5 * shape.length,
+                    shape.radius,
+                    fixed,
+                )
             })
             .collect();
         self.shots.push((frame.time, rods));

@@ -44,7 +44,8 @@ impl Trajectory {
             else {
                 continue;
             };
-            let (Ok(t), Ok(rod), Ok(x)) = (t.parse::<f64>(), rod.parse::<usize>(), x.parse::<f64>())
+            let (Ok(t), Ok(rod), Ok(x)) =
+                (t.parse::<f64>(), rod.parse::<usize>(), x.parse::<f64>())
             else {
                 continue;
             };

@@ -86,11 +86,7 @@ impl Recorder for VtkFrames {
         let Some(series) = &mut self.series else {
             return Ok(());
         };
-        if series
-            .times()
-            .last()
-            .is_some_and(|&t| t == frame.time)
-        {
+        if series.times().last().is_some_and(|&t| t == frame.time) {
             return Ok(()); // the last step fell on the interval: one frame
         }
         self.loads.clear();
@@ -103,11 +99,11 @@ impl Recorder for VtkFrames {
                 continue;
             }
             let rb = frame.world.rod_body(h);
-            let (force, torque, contacts) = self
-                .loads
-                .get(i)
-                .copied()
-                .unwrap_or((Vector::ZERO, Vector::ZERO, 0));
+            let (force, torque, contacts) =
+                self.loads
+                    .get(i)
+                    .copied()
+                    .unwrap_or((Vector::ZERO, Vector::ZERO, 0));
             self.poses.push(RodPose {
                 center: rb.translation().to_array(),
                 axis: (*rb.rotation() * Vector::Z).to_array(),

@@ -1,0 +1,349 @@
+//! Checkpoints, restart and clean interrupts, from the command line: a run of 2T and a run
+//! of T resumed for T write the same bytes (the chute, and a bulk scene that pours, drains
+//! and moves a wall); SIGINT and SIGTERM midway stop at a step boundary with a checkpoint
+//! that resumes to the unbroken run's files, `summary.json` marked interrupted and exit code
+//! 130 / 143; a folder holding a run is refused without `--force`.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output, Stdio};
+use std::time::{Duration, Instant};
+
+fn exe() -> &'static str {
+    env!("CARGO_BIN_EXE_rapier-rods")
+}
+
+fn path_of(relative: &str) -> String {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join(relative)
+        .to_string_lossy()
+        .into_owned()
+}
+
+fn fresh(name: &str) -> PathBuf {
+    let dir =
+        std::env::temp_dir().join(format!("rapier-rods-restart-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    dir
+}
+
+fn cli(args: &[&str]) -> Output {
+    Command::new(exe())
+        .args(args)
+        .output()
+        .expect("the binary runs")
+}
+
+fn ok(args: &[&str]) -> Output {
+    let out = cli(args);
+    assert!(
+        out.status.success(),
+        "{args:?}: {}\n{}",
+        String::from_utf8_lossy(&out.stdout),
+        String::from_utf8_lossy(&out.stderr)
+    );
+    out
+}
+
+fn s(p: &Path) -> String {
+    p.to_string_lossy().into_owned()
+}
+
+/// Every file of `names` (and every VTK frame and collection) is the same in both folders.
+fn assert_same(a: &Path, b: &Path, names: &[&str]) {
+    for name in names {
+        let (x, y) = (std::fs::read(a.join(name)), std::fs::read(b.join(name)));
+        let (x, y) = (x.unwrap_or_else(|e| panic!("{name}: {e}")), y.unwrap());
+        assert!(
+            x == y,
+            "{name} differs between {} and {}",
+            a.display(),
+            b.display()
+        );
+    }
+    let list = |d: &Path| {
+        let mut v: Vec<String> = std::fs::read_dir(d.join("vtk"))
+            .unwrap()
+            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+            .collect();
+        v.sort();
+        v
+    };
+    let frames = list(a);
+    assert_eq!(frames, list(b), "the vtk folders list other files");
+    for f in &frames {
+        let name = format!("vtk/{f}");
+        assert!(
+            std::fs::read(a.join(&name)).unwrap() == std::fs::read(b.join(&name)).unwrap(),
+            "{name} differs"
+        );
+    }
+}
+
+fn rows(path: &Path) -> usize {
+    std::fs::read_to_string(path).unwrap().lines().count() - 1
+}
+
+#[test]
+fn a_run_of_t_resumed_for_t_writes_the_bytes_of_a_run_of_2t() {
+    let cases = [
+        ("scenes/chute_brass_a.json", "0.01", "0.02", vec![]),
+        (
+            "tests/scenes/pour_sink.json",
+            "0.015",
+            "0.03",
+            vec!["sink_drain.csv", "measure_core.csv", "bulk_summary.json"],
+        ),
+    ];
+    for (k, (scene, t, two_t, bulk)) in cases.iter().enumerate() {
+        let scene = path_of(scene);
+        let (whole, split) = (fresh(&format!("whole{k}")), fresh(&format!("split{k}")));
+        ok(&[
+            "run",
+            &scene,
+            "--duration",
+            two_t,
+            "--out",
+            &s(&whole),
+            "--quiet",
+        ]);
+        ok(&[
+            "run",
+            &scene,
+            "--duration",
+            t,
+            "--checkpoint-every",
+            t,
+            "--out",
+            &s(&split),
+            "--quiet",
+        ]);
+        let checkpoint = split.join("checkpoint.json");
+        let first_part = rows(&split.join("trajectory.csv"));
+        ok(&["resume", &s(&checkpoint), "--duration", two_t, "--quiet"]);
+        assert!(rows(&split.join("trajectory.csv")) > first_part);
+        let mut names = vec!["trajectory.csv", "contacts.csv"];
+        names.extend(bulk.iter().copied());
+        assert_same(&whole, &split, &names);
+        if !bulk.is_empty() {
+            // the scene did pour, drain and touch: the identity is not of empty tables
+            let summary = std::fs::read_to_string(whole.join("bulk_summary.json")).unwrap();
+            let v: serde_json::Value = serde_json::from_str(&summary).unwrap();
+            assert!(v["pours"][0]["poured"].as_u64().unwrap() > 40, "{summary}");
+            assert!(v["sinks"][0]["removed"].as_u64().unwrap() > 0, "{summary}");
+            assert!(rows(&whole.join("contacts.csv")) > 50);
+        }
+    }
+}
+
+/// Starts a run in the background, sends `signal` once it has written a checkpoint, waits.
+fn interrupted(scene: &str, dir: &Path, signal: &str) -> Output {
+    let child = Command::new(exe())
+        .args([
+            "run",
+            scene,
+            "--duration",
+            "0.2",
+            "--checkpoint-every",
+            "0.005",
+            "--out",
+            &s(dir),
+            "--quiet",
+        ])
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let started = Instant::now();
+    while !dir.join("checkpoint.json").exists() {
+        assert!(
+            started.elapsed() < Duration::from_secs(120),
+            "no checkpoint came"
+        );
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    let kill = Command::new("kill")
+        .args([&format!("-{signal}"), &child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(kill.success());
+    child.wait_with_output().unwrap()
+}
+
+#[test]
+fn sigint_midway_leaves_a_checkpoint_that_resumes_to_the_unbroken_run() {
+    let scene = path_of("scenes/chute_brass_a.json");
+    let (whole, cut) = (fresh("sigint-whole"), fresh("sigint-cut"));
+    let out = interrupted(&scene, &cut, "INT");
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert_eq!(
+        out.status.code(),
+        Some(130),
+        "{stdout}\n{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(stdout.contains("interrupted by SIGINT"), "{stdout}");
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(cut.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(summary["status"], "interrupted");
+    assert_eq!(summary["signal"], "SIGINT");
+    let stopped_at = summary["duration"].as_f64().unwrap();
+    assert!(stopped_at > 0.0 && stopped_at < 0.2, "{stopped_at}");
+    // every table is whole rows, up to the stop
+    for table in ["trajectory.csv", "contacts.csv"] {
+        let text = std::fs::read_to_string(cut.join(table)).unwrap();
+        assert!(text.ends_with('\n'));
+        let width = text.lines().next().unwrap().split(',').count();
+        assert!(
+            text.lines().all(|l| l.split(',').count() == width),
+            "{table}"
+        );
+    }
+    ok(&["resume", &s(&cut.join("checkpoint.json")), "--quiet"]);
+    ok(&[
+        "run",
+        &scene,
+        "--duration",
+        "0.2",
+        "--out",
+        &s(&whole),
+        "--quiet",
+    ]);
+    assert_same(&whole, &cut, &["trajectory.csv", "contacts.csv"]);
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(cut.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(summary["status"], "finished");
+}
+
+#[test]
+fn sigterm_stops_with_143_and_an_interrupted_summary() {
+    let dir = fresh("sigterm");
+    let out = interrupted(&path_of("scenes/chute_brass_a.json"), &dir, "TERM");
+    assert_eq!(out.status.code(), Some(143));
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(summary["status"], "interrupted");
+    assert_eq!(summary["signal"], "SIGTERM");
+    assert!(dir.join("checkpoint.json").is_file());
+    let leftovers: Vec<String> = std::fs::read_dir(&dir)
+        .unwrap()
+        .chain(std::fs::read_dir(dir.join("vtk")).unwrap())
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .filter(|n| n.contains(".tmp"))
+        .collect();
+    assert!(leftovers.is_empty(), "{leftovers:?}");
+}
+
+#[test]
+fn a_folder_holding_a_run_is_refused_unless_forced() {
+    let scene = path_of("scenes/chute_brass_a.json");
+    let dir = fresh("force");
+    ok(&[
+        "run",
+        &scene,
+        "--duration",
+        "0.002",
+        "--checkpoint-every",
+        "0.001",
+        "--out",
+        &s(&dir),
+        "--quiet",
+    ]);
+    std::fs::write(dir.join("notes.txt"), "mine").unwrap();
+    let again = cli(&[
+        "run",
+        &scene,
+        "--duration",
+        "0.001",
+        "--out",
+        &s(&dir),
+        "--quiet",
+    ]);
+    assert_eq!(again.status.code(), Some(1));
+    let e = String::from_utf8_lossy(&again.stderr);
+    assert!(
+        e.contains("earlier run's files") && e.contains("--force"),
+        "{e}"
+    );
+    ok(&[
+        "run",
+        &scene,
+        "--duration",
+        "0.0004",
+        "--out",
+        &s(&dir),
+        "--quiet",
+        "--force",
+    ]);
+    // the earlier run's files are gone (its checkpoint, its rows), the user's file stays
+    assert!(!dir.join("checkpoint.json").exists());
+    let table = std::fs::read_to_string(dir.join("trajectory.csv")).unwrap();
+    let last: f64 = table
+        .lines()
+        .last()
+        .unwrap()
+        .split(',')
+        .next()
+        .unwrap()
+        .parse()
+        .unwrap();
+    assert!((last - 0.0004).abs() < 1e-6, "{last}");
+    let pvd = std::fs::read_to_string(dir.join("vtk/rods.pvd")).unwrap();
+    assert_eq!(pvd.matches("<DataSet").count(), 2, "{pvd}");
+    assert_eq!(
+        std::fs::read_to_string(dir.join("notes.txt")).unwrap(),
+        "mine"
+    );
+}
+
+#[test]
+fn unusable_folders_and_checkpoints_fail_before_the_first_step() {
+    let scene = path_of("scenes/chute_brass_a.json");
+    let file = fresh("a-file");
+    std::fs::write(&file, "x").unwrap();
+    for out in [s(&file), "/proc/rapier-rods-cannot".to_string()] {
+        let started = Instant::now();
+        let r = cli(&["run", &scene, "--out", &out, "--quiet"]);
+        assert_eq!(r.status.code(), Some(1));
+        let e = String::from_utf8_lossy(&r.stderr);
+        assert!(e.contains("--out") && e.contains(&out), "{e}");
+        // the scene's 1 s would take minutes: refused at once
+        assert!(started.elapsed() < Duration::from_secs(20));
+    }
+    let r = cli(&["resume", &s(&file)]);
+    assert_eq!(r.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&r.stderr).contains("not a checkpoint"));
+    let dir = fresh("old-version");
+    ok(&[
+        "run",
+        &scene,
+        "--duration",
+        "0.001",
+        "--checkpoint-every",
+        "0.001",
+        "--out",
+        &s(&dir),
+        "--quiet",
+    ]);
+    let path = dir.join("checkpoint.json");
+    let mut v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap();
+    v["version"] = serde_json::json!(99);
+    std::fs::write(&path, v.to_string()).unwrap();
+    let r = cli(&["resume", &s(&path)]);
+    let e = String::from_utf8_lossy(&r.stderr);
+    assert!(
+        e.contains("checkpoint version 99") && e.contains("reads version 1"),
+        "{e}"
+    );
+    let r = cli(&[
+        "run",
+        &scene,
+        "--law",
+        "rapier",
+        "--checkpoint-every",
+        "0.1",
+        "--out",
+        &s(&fresh("rapier-cp")),
+    ]);
+    assert!(String::from_utf8_lossy(&r.stderr).contains("--checkpoint-every"));
+}
