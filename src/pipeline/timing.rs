@@ -173,7 +173,7 @@ impl DemPipeline {
         const ARGUMENT: &str = "DemPipeline::configure(dt)";
         error::positive(ARGUMENT, dt)?;
         let limit = self.time_step_report().max_time_step;
-        if !(dt <= limit) && !limit.is_infinite() {
+        if (dt > limit || dt.is_nan() || limit.is_nan()) && !limit.is_infinite() {
             return Err(DemError::argument(
                 ARGUMENT,
                 dt,

@@ -82,7 +82,7 @@ impl WallMotion {
                     "must be a finite time in seconds",
                 ));
             }
-            if !(p.end > p.start) {
+            if p.end <= p.start || p.end.is_nan() || p.start.is_nan() {
                 return Err(DemError::invalid(
                     format!("{field}.end"),
                     p.end,

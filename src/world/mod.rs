@@ -308,7 +308,7 @@ impl RodWorld {
                 "is subnormal (below 2.2e-308 s): too small to compute with",
             ));
         }
-        if !(dt <= report.max_time_step) {
+        if dt > report.max_time_step || dt.is_nan() || report.max_time_step.is_nan() {
             return Err(DemError::invalid(
                 "time_step",
                 dt,

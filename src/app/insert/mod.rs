@@ -276,6 +276,7 @@ pub(crate) struct Placer {
 }
 
 /// What one rod's placement came to.
+#[allow(clippy::large_enum_variant)] // one per placement attempt, never stored
 pub(crate) enum Placement {
     Placed(RodBuilder, RodAxis),
     Jammed,

@@ -89,6 +89,31 @@ pub enum RunError {
         /// The checkpoint of the last good state, if one was written.
         checkpoint: Option<PathBuf>,
     },
+    /// A rod moves further in one step than a contact may overlap: contacts cannot resolve
+    /// it (it would pass through a wall or a rod).
+    #[error(
+        "the simulation blew up at step {step}, t = {time} s: rod {rod} moves {distance:.3e} m \
+         in one step, {percent:.3e}% of its radius (limit {limit_percent}%, guards.overlap_error): \
+         the step is too long for the speeds reached, or a force (gravity, a moving wall) is \
+         beyond what the contacts can hold{}",
+        checkpoint_note(.checkpoint)
+    )]
+    TooFast {
+        /// Steps taken.
+        step: u64,
+        /// Simulated time (s).
+        time: f64,
+        /// The rod.
+        rod: usize,
+        /// How far a point of it moves in one step (m).
+        distance: f64,
+        /// That in percent of its radius.
+        percent: f64,
+        /// The limit (percent).
+        limit_percent: f64,
+        /// The checkpoint of the last good state, if one was written.
+        checkpoint: Option<PathBuf>,
+    },
     /// A checkpoint could not be read or does not fit.
     #[error("checkpoint {}: {message}", .path.display())]
     Checkpoint {

@@ -122,6 +122,30 @@ pub fn energy(world: &RodWorld) -> f64 {
     world.kinetic_energy() + world.potential_energy() + elastic
 }
 
+/// The first rod whose kinetic or gravitational energy is not finite (its values are: the
+/// numbers overflow), and which; else the contacts' elastic energy.
+fn non_finite_energy(world: &RodWorld) -> (usize, &'static str) {
+    let g = world.physics.gravity;
+    for (i, (h, _, _)) in world.dem.rods().enumerate() {
+        if world.dem.is_removed(i) {
+            continue;
+        }
+        let Some(rb) = world.physics.bodies.get(h.body) else {
+            continue;
+        };
+        // |ω|² overflows no later than the rotational energy, whose inertia is below m L²
+        let kinetic = rb.mass() * rb.linvel().length_squared() + rb.angvel().length_squared();
+        if !kinetic.is_finite() {
+            return (i, "kinetic energy");
+        }
+        if !(rb.mass() * g.dot(rb.translation())).is_finite() {
+            return (i, "gravitational energy");
+        }
+    }
+    let first = world.contacts().first().map_or(0, |c| c.rod1 as usize);
+    (first, "contacts' elastic energy")
+}
+
 /// What the guards carry through a run (saved in checkpoints).
 #[derive(Serialize, Deserialize, Clone, Debug, PartialEq)]
 pub struct GuardState {
@@ -213,13 +237,14 @@ impl Guards {
         if world.contact_model() != ContactModel::Paper {
             return Ok(());
         }
+        self.check_motion(world, rods, step)?;
         for c in world.contacts() {
             let r = rods.contact_radius(c.rod1, c.other);
             let fraction = c.forces.overlap / r;
-            if !(fraction <= self.state.overlap_fraction) {
+            if fraction > self.state.overlap_fraction || fraction.is_nan() {
                 self.state.overlap_fraction = fraction;
                 let percent = 100.0 * fraction;
-                if !(fraction <= self.spec.overlap_error) {
+                if fraction > self.spec.overlap_error || fraction.is_nan() {
                     return Err(RunError::Overlap {
                         step,
                         time,
@@ -241,6 +266,41 @@ impl Guards {
                         100.0 * self.spec.overlap_error
                     ));
                 }
+            }
+        }
+        Ok(())
+    }
+
+    /// The fastest point of every free rod (centre speed plus spin times its reach) moves
+    /// less in one step than the overlap error fraction of its radius: otherwise a contact
+    /// could go past that depth within one step, or the rod through a wall or a rod unseen.
+    fn check_motion(
+        &mut self,
+        world: &RodWorld,
+        rods: &RodTable,
+        step: u64,
+    ) -> Result<(), RunError> {
+        let dt = world.time_step();
+        for (i, (h, shape, _)) in world.dem.rods().enumerate() {
+            if !rods.present[i] || rods.fixed[i] {
+                continue;
+            }
+            let Some(rb) = world.physics.bodies.get(h.body) else {
+                continue;
+            };
+            let reach = 0.5 * shape.length + shape.radius;
+            let distance = (rb.linvel().length() + rb.angvel().length() * reach) * dt;
+            let fraction = distance / shape.radius;
+            if fraction > self.spec.overlap_error || fraction.is_nan() {
+                return Err(RunError::TooFast {
+                    step,
+                    time: world.time(),
+                    rod: i,
+                    distance,
+                    percent: 100.0 * fraction,
+                    limit_percent: 100.0 * self.spec.overlap_error,
+                    checkpoint: None,
+                });
             }
         }
         Ok(())
@@ -291,7 +351,8 @@ impl Guards {
         }
         let e = energy(world);
         if !e.is_finite() {
-            return Err(diverged(usize::MAX, "energy"));
+            let (rod, what) = non_finite_energy(world);
+            return Err(diverged(rod, what));
         }
         let s = &mut self.state;
         s.energy_max = s.energy_max.max(e);
@@ -317,5 +378,105 @@ impl Guards {
     fn warn(&mut self, message: String) {
         eprintln!("warning: {message}");
         self.state.warnings.push(message);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::material::MaterialSet;
+    use crate::rod::RodBuilder;
+    use crate::wall::WallBuilder;
+    use rapier3d_f64::math::Vector;
+
+    /// A brass rod resting on an ABS floor, and a free one above it.
+    fn world() -> RodWorld {
+        let mut w = RodWorld::new(MaterialSet::paper());
+        let (brass, abs) = (
+            w.dem.materials().id("brass").unwrap(),
+            w.dem.materials().id("abs").unwrap(),
+        );
+        w.insert_wall(WallBuilder::plane(Vector::ZERO, Vector::Z, abs))
+            .unwrap();
+        for z in [2e-3, 0.05] {
+            let rod = RodBuilder::new(2e-3, 0.1, brass).translation(Vector::new(0.0, 0.0, z));
+            w.insert_rod(rod).unwrap();
+        }
+        w.use_auto_time_step().unwrap();
+        w
+    }
+
+    fn guards(w: &RodWorld, energy_source: bool) -> Guards {
+        Guards {
+            spec: GuardSpec::default(),
+            energy_source,
+            state: GuardState::start(w),
+        }
+    }
+
+    #[test]
+    fn a_non_finite_value_names_the_rod_the_step_and_the_time() {
+        let mut w = world();
+        for _ in 0..10 {
+            w.step();
+        }
+        let rods = RodTable::of(&w);
+        let mut g = guards(&w, false);
+        g.check(&w, &rods, 10).unwrap();
+        let body = w.dem.rods().nth(1).unwrap().0.body;
+        w.physics.bodies[body].set_angvel(Vector::new(0.0, f64::NAN, 0.0), true);
+        let e = g.check(&w, &rods, 10).unwrap_err();
+        let text = e.to_string();
+        assert!(
+            matches!(
+                e,
+                RunError::Diverged {
+                    rod: 1,
+                    step: 10,
+                    ..
+                }
+            ),
+            "{text}"
+        );
+        assert!(text.contains("angular velocity") && text.contains(&format!("t = {}", w.time())));
+        // a finite value whose energy overflows is named as such
+        w.physics.bodies[body].set_angvel(Vector::ZERO, true);
+        w.physics.bodies[body].set_linvel(Vector::new(1e160, 0.0, 0.0), true);
+        let e = g.check(&w, &rods, 10).unwrap_err().to_string();
+        assert!(e.contains("rod 1's kinetic energy"), "{e}");
+    }
+
+    #[test]
+    fn energy_gained_without_a_source_is_a_warning_above_its_threshold() {
+        let mut w = world();
+        let rods = RodTable::of(&w);
+        let mut quiet = guards(&w, false);
+        let mut sourced = guards(&w, true);
+        // the scale: no motion, no contact yet, the free rods' weight over the height of
+        // the scene's reference fall
+        let speed = w.reference_impact_speed();
+        let mass: f64 = w
+            .dem
+            .rods()
+            .map(|(h, _, _)| w.physics.bodies[h.body].mass())
+            .sum();
+        let scale = mass * speed.gravity * speed.fall_height;
+        assert!((quiet.state.energy_scale - scale).abs() <= 1e-12 * scale);
+        // give the upper rod 3%, then 6% of that scale as kinetic energy, at rest otherwise
+        let body = w.dem.rods().nth(1).unwrap().0.body;
+        let m = w.physics.bodies[body].mass();
+        for (fraction, warned) in [(0.03, false), (0.06, true)] {
+            let v = (2.0 * fraction * scale / m).sqrt();
+            w.physics.bodies[body].set_linvel(Vector::new(v, 0.0, 0.0), true);
+            quiet.check(&w, &rods, 1).unwrap();
+            sourced.check(&w, &rods, 1).unwrap();
+            assert!(
+                (quiet.state.energy_growth - fraction).abs() < 1e-9,
+                "{fraction}"
+            );
+            assert_eq!(quiet.state.warnings.len(), usize::from(warned));
+            assert!(sourced.state.warnings.is_empty());
+        }
+        assert!(quiet.state.warnings[0].contains("no energy source"));
     }
 }

@@ -1,6 +1,6 @@
 //! Where a run's recorders and actions are listed: one line each. A new output is a type
-//! implementing [`Recorder`] with a constructor taking the [`RunContext`], and one line in
-//! [`recorders`].
+//! implementing [`Recorder`] with a constructor taking the [`RunContext`], and one line
+//! `Box::new(MyRecorder::new(ctx)),` in [`recorders`].
 
 use super::action::Action;
 use super::actions::BulkActions;
@@ -55,28 +55,26 @@ pub fn recorders(ctx: &RunContext) -> Vec<Box<dyn Recorder>> {
     let extent = ctx
         .chute
         .map(|c| ((0.0, c.length), (-0.5 * c.width, 0.5 * c.width)));
-    let mut list: Vec<Box<dyn Recorder>> = Vec::new();
-    list.push(Box::new(Trajectory::new(
-        ctx.every(out.sample_interval),
-        ctx.label.clone(),
-    )));
-    list.push(Box::new(Contacts::new(ctx.every(out.contact_interval))));
-    list.push(Box::new(VtkFrames::new(ctx.every(out.vtk_interval))));
-    list.push(Box::new(Snapshots::new(
-        (ctx.total_steps / 5).max(1),
-        snapshot_title,
-        extent,
-    )));
-    list.push(Box::new(Statistics::new()));
-    list.push(Box::new(Geometry::new()));
-    list.push(Box::new(BulkFiles::new(ctx.bulk.clone())));
-    // more recorders: one line each, e.g. list.push(Box::new(EnergySeries::new(ctx)));
-    list
+    vec![
+        Box::new(Trajectory::new(
+            ctx.every(out.sample_interval),
+            ctx.label.clone(),
+        )),
+        Box::new(Contacts::new(ctx.every(out.contact_interval))),
+        Box::new(VtkFrames::new(ctx.every(out.vtk_interval))),
+        Box::new(Snapshots::new(
+            (ctx.total_steps / 5).max(1),
+            snapshot_title,
+            extent,
+        )),
+        Box::new(Statistics::new()),
+        Box::new(Geometry::new()),
+        Box::new(BulkFiles::new(ctx.bulk.clone())),
+        // more recorders: one line each, e.g. `Box::new(EnergySeries::new(ctx)),`
+    ]
 }
 
 /// The actions of a run, in the order they act before each step.
 pub fn actions(ctx: &RunContext) -> Vec<Box<dyn Action>> {
-    let mut list: Vec<Box<dyn Action>> = Vec::new();
-    list.push(Box::new(BulkActions::new(ctx.bulk.clone())));
-    list
+    vec![Box::new(BulkActions::new(ctx.bulk.clone()))]
 }

@@ -87,7 +87,7 @@ fn guard_spec(scene: &Scene, max_steps: Option<f64>) -> Result<GuardSpec, RunErr
 /// Steps to reach `duration` at `dt`, refused above the cap.
 fn step_count(duration: f64, dt: f64, cap: f64) -> Result<u64, RunError> {
     let steps = (duration / dt).ceil();
-    if !(steps <= cap) {
+    if steps > cap || steps.is_nan() {
         return Err(RunError::TooManySteps {
             steps,
             duration,
@@ -442,9 +442,10 @@ impl Run {
     fn fail(&mut self, mut error: RunError) -> RunError {
         let last_good = self.last_good.take();
         let saved = match (&error, last_good) {
-            (RunError::Diverged { .. } | RunError::Overlap { .. }, Some(g)) => {
-                self.write_checkpoint(Some(g)).ok()
-            }
+            (
+                RunError::Diverged { .. } | RunError::Overlap { .. } | RunError::TooFast { .. },
+                Some(g),
+            ) => self.write_checkpoint(Some(g)).ok(),
             _ => {
                 for r in &mut self.recorders {
                     let _ = r.flush();
@@ -453,7 +454,9 @@ impl Run {
             }
         };
         match &mut error {
-            RunError::Diverged { checkpoint, .. } | RunError::Overlap { checkpoint, .. } => {
+            RunError::Diverged { checkpoint, .. }
+            | RunError::Overlap { checkpoint, .. }
+            | RunError::TooFast { checkpoint, .. } => {
                 *checkpoint = saved;
             }
             _ => {}

@@ -9,6 +9,9 @@ use std::path::{Path, PathBuf};
 
 const PLOT: &str = "snapshots.png";
 
+/// A rod seen from above: centre, in-plane axis, half length, radius, fixed.
+type Outline = ([f64; 2], [f64; 2], f64, f64, bool);
+
 /// The snapshots plot.
 pub struct Snapshots {
     every: u64,
@@ -17,7 +20,7 @@ pub struct Snapshots {
     extent: Option<((f64, f64), (f64, f64))>,
     dir: Option<PathBuf>,
     /// Time (s) and centre, in-plane axis, half length, radius, fixed of every rod.
-    shots: Vec<(f64, Vec<([f64; 2], [f64; 2], f64, f64, bool)>)>,
+    shots: Vec<(f64, Vec<Outline>)>,
 }
 
 impl Snapshots {
