@@ -144,11 +144,17 @@ fn path_prefix(path: &Option<PathBuf>) -> String {
 }
 
 impl SceneError {
-    fn from_json(e: serde_json::Error, path: Option<&Path>) -> Self {
+    /// serde_json's error, prefixed by the path of the field it is about (`rods[3].axis: `)
+    /// when it is inside the scene.
+    fn from_json((field, e): (String, serde_json::Error), path: Option<&Path>) -> Self {
         let (line, column) = (e.line(), e.column());
         let full = e.to_string();
         let suffix = format!(" at line {line} column {column}");
-        let message = full.strip_suffix(&suffix).unwrap_or(&full).to_string();
+        let bare = full.strip_suffix(&suffix).unwrap_or(&full);
+        let message = match field.as_str() {
+            "" | "." => bare.to_string(),
+            _ => format!("{field}: {bare}"),
+        };
         SceneError::Json {
             path: path.map(Path::to_path_buf),
             line,
@@ -694,11 +700,21 @@ fn check_positive(field: &str, v: f64, reason: &str) -> Result<(), DemError> {
     }
 }
 
+/// A scene from JSON text; an error comes with the path of the field it is about (empty
+/// for the whole text).
+fn parse(text: &str) -> Result<Scene, (String, serde_json::Error)> {
+    let mut de = serde_json::Deserializer::from_str(text);
+    let scene = serde_path_to_error::deserialize(&mut de)
+        .map_err(|e| (e.path().to_string(), e.into_inner()))?;
+    de.end().map_err(|e| (String::new(), e))?;
+    Ok(scene)
+}
+
 impl Scene {
     /// Parses a scene from JSON text. Only syntax, types and field names are checked here:
     /// call [`Scene::validate`] or [`Scene::build`] for the values.
     pub fn from_json(text: &str) -> Result<Scene, SceneError> {
-        serde_json::from_str(text).map_err(|e| SceneError::from_json(e, None))
+        parse(text).map_err(|e| SceneError::from_json(e, None))
     }
 
     /// Reads and parses a scene file; errors name the file.
@@ -707,8 +723,7 @@ impl Scene {
             path: path.to_path_buf(),
             source,
         })?;
-        let scene: Scene =
-            serde_json::from_str(&text).map_err(|e| SceneError::from_json(e, Some(path)))?;
+        let scene = parse(&text).map_err(|e| SceneError::from_json(e, Some(path)))?;
         Ok(scene.with_paths_from(path.parent().unwrap_or(Path::new(""))))
     }
 

@@ -69,6 +69,9 @@ enum Command {
         /// The most steps the run may take (default: the scene's guards.max_steps, 1e9).
         #[arg(long, value_name = "N", allow_negative_numbers = true)]
         max_steps: Option<f64>,
+        /// Stop after N steps (a quick check of a scene), as if the duration were reached.
+        #[arg(long, value_name = "N")]
+        steps: Option<u64>,
     },
     /// Continues a run from its checkpoint, in the checkpoint's folder: the files come out as
     /// those of the unbroken run.
@@ -237,6 +240,7 @@ fn execute(command: Command) -> Result<i32, Box<dyn std::error::Error>> {
             checkpoint_every,
             force,
             max_steps,
+            steps,
         } => {
             check_duration(duration)?;
             let s = Scene::load(&scene)?;
@@ -259,6 +263,7 @@ fn execute(command: Command) -> Result<i32, Box<dyn std::error::Error>> {
                     force,
                     max_steps,
                     handle_signals: true,
+                    steps,
                 },
             )?;
             return Ok(report(&result, &dir));

@@ -61,6 +61,9 @@ pub struct RunOptions {
     pub max_steps: Option<f64>,
     /// Stop cleanly on SIGINT and SIGTERM (installs the handlers; for the command line).
     pub handle_signals: bool,
+    /// Take at most this many steps (a quick check of a scene: the run ends there as if its
+    /// duration were reached; the step cap is still judged on the whole duration).
+    pub steps: Option<u64>,
 }
 
 impl Default for RunOptions {
@@ -77,6 +80,7 @@ impl Default for RunOptions {
             force: false,
             max_steps: None,
             handle_signals: false,
+            steps: None,
         }
     }
 }

@@ -134,7 +134,10 @@ impl Run {
             world.use_stock_contacts();
         }
         let dt = world.time_step();
-        let total_steps = step_count(duration, dt, spec.max_steps)?;
+        let mut total_steps = step_count(duration, dt, spec.max_steps)?;
+        if let Some(n) = options.steps {
+            total_steps = total_steps.min(n);
+        }
         let settings = RunSettings {
             model: options.model,
             duration,
