@@ -2,7 +2,9 @@
 //! (numbers swapped for hostile values, keys deleted or added, types changed, arrays emptied
 //! or duplicated), each run for a few steps with files. Each must end, within a time limit,
 //! in exit code 0 with a finite summary or in exit code 1 with one clear error line; never a
-//! panic or a signal; every file it leaves is whole. Most errors name the mutated field.
+//! panic or a signal; every file it leaves is whole. At least 95% of the errors name the
+//! mutated field (JSON type errors by their path, e.g. `rods[3].axis`); the others name a
+//! consequence (the rod an axis change makes overlap a wall). `FUZZ_SHOW=1` prints those.
 
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -289,8 +291,9 @@ fn mutated_scenes_end_in_a_clear_error_or_a_finite_run() {
         ran > MUTATIONS / 10 && refused > MUTATIONS / 10,
         "{ran} / {refused}"
     );
+    // the rest name a consequence: a changed axis or length makes rods[i] overlap a wall
     assert!(
-        named * 10 >= refused * 7,
+        named * 20 >= refused * 19,
         "only {named} of {refused} errors name the field"
     );
 }
