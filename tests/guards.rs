@@ -224,8 +224,7 @@ fn fast_impacts_beyond_small_strain_are_errors_and_moderate_ones_warnings() {
         let table = std::fs::read_to_string(out.join("trajectory.csv")).unwrap();
         let last_x: f64 = table
             .lines()
-            .filter(|l| l.split(',').nth(1) == Some("0"))
-            .last()
+            .rfind(|l| l.split(',').nth(1) == Some("0"))
             .unwrap()
             .split(',')
             .nth(2)
