@@ -117,7 +117,13 @@ fn scenes_that_would_never_end_are_refused_at_once() {
     );
     let mut s = base();
     s["gravity"] = json!([0, 0, -1e308]);
-    refused("gravity", s, &[], &["would be 0 s", "gravity"]);
+    // free fall at 1e308 m/s² over the chute: 7.7e153 m/s, a step of ~1e-37 s
+    refused(
+        "gravity",
+        s,
+        &[],
+        &["steps", "cap of 1.000e9", "--max-steps"],
+    );
     let mut s = base();
     s["duration"] = json!(1e308);
     refused(

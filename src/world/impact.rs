@@ -73,7 +73,13 @@ impl RodWorld {
     /// `world::impact`).
     pub fn reference_impact_speed(&self) -> ImpactSpeed {
         let g = self.physics.gravity;
-        let g_len = g.length();
+        // |g| without overflow for huge components (1e200 squared is infinite)
+        let largest = g.abs().max_element();
+        let g_len = if largest > 0.0 && largest.is_finite() {
+            largest * (g / largest).length()
+        } else {
+            g.length()
+        };
         let down = if g_len > 0.0 { g / g_len } else { Vector::ZERO };
         let (mut low, mut high) = (f64::INFINITY, f64::NEG_INFINITY);
         let mut include = |p: Vector, grow: f64| {
@@ -112,7 +118,8 @@ impl RodWorld {
             }
         }
         let fall_height = if high > low { high - low } else { 0.0 };
-        let estimate = v0 + (2.0 * g_len * fall_height).sqrt();
+        // √(2 g h) as √(2h) √g: no overflow of the product for huge g
+        let estimate = v0 + (2.0 * fall_height).sqrt() * g_len.sqrt();
         // an overflow (NaN from inf * 0) must not fall back to the default
         let estimate = if estimate.is_nan() {
             f64::INFINITY
@@ -128,6 +135,42 @@ impl RodWorld {
             initial_speed: v0,
             fall_height,
             gravity: g_len,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::material::MaterialSet;
+    use crate::rod::RodBuilder;
+
+    /// A rod at rest whose lowest and highest points are `h` apart along gravity `g`.
+    fn world(g: Vector) -> (RodWorld, f64) {
+        let mut w = RodWorld::new(MaterialSet::paper());
+        let brass = w.dem.materials().id("brass").unwrap();
+        w.set_gravity(g).unwrap();
+        let (r, l) = (2e-3, 0.1);
+        // standing along z: its extent along any gravity on z is L + 2r
+        w.insert_rod(RodBuilder::new(r, l, brass).axis(Vector::Z))
+            .unwrap();
+        (w, l + 2.0 * r)
+    }
+
+    #[test]
+    fn free_fall_of_huge_gravity_does_not_overflow() {
+        for g in [9.81, 1e30, 1e200, 1e308] {
+            let (w, h) = world(Vector::new(0.0, 0.0, -g));
+            let speed = w.reference_impact_speed();
+            assert_eq!(speed.gravity, g);
+            assert!((speed.fall_height - h).abs() < 1e-12, "{g}");
+            // √(2 g h), computed here in logarithms
+            let expected = (0.5 * ((2.0 * h).ln() + g.ln())).exp();
+            assert!(
+                (speed.estimate - expected).abs() <= 1e-12 * expected,
+                "{g}: {} against {expected}",
+                speed.estimate
+            );
         }
     }
 }

@@ -34,9 +34,10 @@ pub enum RunError {
     },
     /// The run would take more steps than allowed.
     #[error(
-        "the run needs {steps:.3e} steps ({duration:e} s at a step of {time_step:e} s), more than \
+        "the run needs {steps:.3e} steps ({} s at a step of {time_step:e} s), more than \
          the cap of {cap:.3e}: shorten the duration, or raise the cap with --max-steps N (or \
-         \"guards\": {{\"max_steps\": N}} in the scene)"
+         \"guards\": {{\"max_steps\": N}} in the scene)",
+        crate::app::output::fmt_num(*.duration)
     )]
     TooManySteps {
         /// Steps the run needs.
