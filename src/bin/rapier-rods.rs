@@ -96,6 +96,9 @@ enum Command {
         /// Simulated time (s), instead of each scene's duration.
         #[arg(long, allow_negative_numbers = true)]
         duration: Option<f64>,
+        /// Delete earlier runs' files in the run folders instead of refusing them.
+        #[arg(long)]
+        force: bool,
     },
     /// Writes OUT_DIR/viewer.html: a 3D replay of a run (rods, walls, play/pause, time slider,
     /// orbit camera) that opens in a browser with no network.
@@ -289,6 +292,7 @@ fn execute(command: Command) -> Result<i32, Box<dyn std::error::Error>> {
             scenes,
             out,
             duration,
+            force,
         } => {
             check_duration(duration)?;
             let mut runs = Vec::new();
@@ -308,6 +312,7 @@ fn execute(command: Command) -> Result<i32, Box<dyn std::error::Error>> {
                             progress_group: None,
                             duration,
                             label: Some(format!("{} ({name})", stem(path))),
+                            force,
                             ..RunOptions::default()
                         },
                     )?;
