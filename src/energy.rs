@@ -192,7 +192,85 @@ pub struct EnergyLedger {
     removed: Exchange,
 }
 
+/// An [`EnergyLedger`]'s numbers, for world snapshots: steps, then the time and step (s),
+/// the powers at the last step and the integrated energies (normal, tangential, rolling,
+/// walls; W and J), and the rods brought in and taken out (kinetic energy (J), mass moment
+/// (kg m)).
+#[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LedgerSnapshot {
+    /// Steps recorded.
+    pub steps: u64,
+    /// Time of the last step's positions (s).
+    pub time: f64,
+    /// The last step (s).
+    pub dt: f64,
+    /// Powers at the last step (W).
+    pub rates: [f64; 4],
+    /// Integrated over the steps before the last (J).
+    pub settled: [f64; 4],
+    /// Rods brought in: kinetic energy, mass moment x, y, z.
+    pub inserted: [f64; 4],
+    /// Rods taken out: the same.
+    pub removed: [f64; 4],
+}
+
+impl Rates {
+    fn to_array(self) -> [f64; 4] {
+        [self.normal, self.tangential, self.rolling, self.walls]
+    }
+
+    fn from_array([normal, tangential, rolling, walls]: [f64; 4]) -> Self {
+        Rates {
+            normal,
+            tangential,
+            rolling,
+            walls,
+        }
+    }
+}
+
+impl Exchange {
+    fn to_array(self) -> [f64; 4] {
+        let m = self.mass_moment;
+        [self.kinetic, m.x, m.y, m.z]
+    }
+
+    fn from_array([kinetic, x, y, z]: [f64; 4]) -> Self {
+        Exchange {
+            kinetic,
+            mass_moment: Vector::new(x, y, z),
+        }
+    }
+}
+
 impl EnergyLedger {
+    /// Its numbers, for a snapshot.
+    pub fn snapshot(&self) -> LedgerSnapshot {
+        LedgerSnapshot {
+            steps: self.steps,
+            time: self.time,
+            dt: self.dt,
+            rates: self.rates.to_array(),
+            settled: self.settled.to_array(),
+            inserted: self.inserted.to_array(),
+            removed: self.removed.to_array(),
+        }
+    }
+
+    /// The ledger of a snapshot.
+    pub fn from_snapshot(s: &LedgerSnapshot) -> Self {
+        EnergyLedger {
+            steps: s.steps,
+            time: s.time,
+            dt: s.dt,
+            rates: Rates::from_array(s.rates),
+            settled: Rates::from_array(s.settled),
+            inserted: Exchange::from_array(s.inserted),
+            removed: Exchange::from_array(s.removed),
+        }
+    }
+
     /// Steps recorded.
     pub fn steps(&self) -> u64 {
         self.steps

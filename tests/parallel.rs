@@ -27,8 +27,8 @@ fn pour(parallel_pairs: usize) -> RodWorld {
         parallel_pairs,
         ..Default::default()
     };
-    let mut w = RodWorld::with_settings(materials, settings);
-    w.set_gravity(Vector::new(0.0, 0.0, -9.81));
+    let mut w = RodWorld::with_settings(materials, settings).unwrap();
+    w.set_gravity(Vector::new(0.0, 0.0, -9.81)).unwrap();
     let side = 0.03;
     for (p, n) in [
         (Vector::ZERO, Vector::Z),

@@ -19,7 +19,7 @@ fn a_ray_cast_hits_a_sliding_rod_where_it_is() {
         .set_default_pair(PairProperties::new(0.0, 0.5))
         .unwrap();
     let mut w = RodWorld::new(materials);
-    w.set_gravity(Vector::new(0.0, 0.0, -9.81));
+    w.set_gravity(Vector::new(0.0, 0.0, -9.81)).unwrap();
     w.insert_wall(WallBuilder::plane(Vector::ZERO, Vector::Z, soft))
         .unwrap();
     let rod = w

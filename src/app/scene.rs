@@ -144,11 +144,17 @@ fn path_prefix(path: &Option<PathBuf>) -> String {
 }
 
 impl SceneError {
-    fn from_json(e: serde_json::Error, path: Option<&Path>) -> Self {
+    /// serde_json's error, prefixed by the path of the field it is about (`rods[3].axis: `)
+    /// when it is inside the scene.
+    fn from_json((field, e): (String, serde_json::Error), path: Option<&Path>) -> Self {
         let (line, column) = (e.line(), e.column());
         let full = e.to_string();
         let suffix = format!(" at line {line} column {column}");
-        let message = full.strip_suffix(&suffix).unwrap_or(&full).to_string();
+        let bare = full.strip_suffix(&suffix).unwrap_or(&full);
+        let message = match field.as_str() {
+            "" | "." => bare.to_string(),
+            _ => format!("{field}: {bare}"),
+        };
         SceneError::Json {
             path: path.map(Path::to_path_buf),
             line,
@@ -226,6 +232,10 @@ pub struct Scene {
     /// Settings of the contact model.
     #[serde(default)]
     pub dem: DemSpec,
+    /// Guards against runs that blow up or never end: step cap, overlap warning and
+    /// error, energy growth ([`crate::app::run::GuardSpec`]; absent: the defaults).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub guards: Option<crate::app::run::GuardSpec>,
 }
 
 /// A material: a preset name or explicit constants.
@@ -686,6 +696,9 @@ fn check_direction(field: &str, v: [f64; 3]) -> Result<Vector, DemError> {
     Ok(u / len)
 }
 
+/// The longest scene name (characters): a title, not a document.
+pub const MAX_NAME_CHARS: usize = 1000;
+
 fn check_positive(field: &str, v: f64, reason: &str) -> Result<(), DemError> {
     if v > 0.0 && v.is_finite() {
         Ok(())
@@ -694,11 +707,21 @@ fn check_positive(field: &str, v: f64, reason: &str) -> Result<(), DemError> {
     }
 }
 
+/// A scene from JSON text; an error comes with the path of the field it is about (empty
+/// for the whole text).
+fn parse(text: &str) -> Result<Scene, (String, serde_json::Error)> {
+    let mut de = serde_json::Deserializer::from_str(text);
+    let scene = serde_path_to_error::deserialize(&mut de)
+        .map_err(|e| (e.path().to_string(), e.into_inner()))?;
+    de.end().map_err(|e| (String::new(), e))?;
+    Ok(scene)
+}
+
 impl Scene {
     /// Parses a scene from JSON text. Only syntax, types and field names are checked here:
     /// call [`Scene::validate`] or [`Scene::build`] for the values.
     pub fn from_json(text: &str) -> Result<Scene, SceneError> {
-        serde_json::from_str(text).map_err(|e| SceneError::from_json(e, None))
+        parse(text).map_err(|e| SceneError::from_json(e, None))
     }
 
     /// Reads and parses a scene file; errors name the file.
@@ -707,8 +730,7 @@ impl Scene {
             path: path.to_path_buf(),
             source,
         })?;
-        let scene: Scene =
-            serde_json::from_str(&text).map_err(|e| SceneError::from_json(e, Some(path)))?;
+        let scene = parse(&text).map_err(|e| SceneError::from_json(e, Some(path)))?;
         Ok(scene.with_paths_from(path.parent().unwrap_or(Path::new(""))))
     }
 
@@ -763,6 +785,19 @@ impl Scene {
     /// the time step (automatic or given).
     pub fn build(&self) -> Result<BuiltScene, SceneError> {
         let mut warnings = Vec::new();
+        if let Some(name) = &self.name {
+            let chars = name.chars().count();
+            if chars > MAX_NAME_CHARS {
+                // it heads every plot and the progress bar: drawing megabytes of title text
+                // takes minutes
+                return Err(DemError::invalid(
+                    "name",
+                    format!("({chars} characters)"),
+                    &format!("is too long: at most {MAX_NAME_CHARS} characters"),
+                )
+                .into());
+            }
+        }
         let materials = self.material_set()?;
         let known = || materials_list(&self.materials);
         let material_id = |field: &str, name: &str| -> Result<MaterialId, DemError> {
@@ -808,8 +843,13 @@ impl Scene {
         let rods = self.resolve_rods(&material_id)?;
         self.check_overlaps(&rods, &planes)?;
 
-        let mut world = RodWorld::with_settings(materials.clone(), self.dem.into());
-        world.set_gravity(vec3(gravity));
+        let mut world = RodWorld::with_settings(materials.clone(), self.dem.into())?;
+        world.set_gravity(vec3(gravity))?;
+        if let Some(c) = &self.chute {
+            // the chute's surface bounds the fall of the step's reference impact speed
+            let h = 0.5 * c.width;
+            world.set_region(Vector::new(0.0, -h, 0.0), Vector::new(c.length, h, 0.0))?;
+        }
         if let Some(v) = self.impact_speed {
             world.set_impact_speed(v)?;
         }

@@ -3,7 +3,9 @@
 //! parameters against measurements.
 
 use clap::{Parser, Subcommand, ValueEnum};
-use rapier_rods::app::run::{run_scene, write_comparison, LabelledRun, RunOptions};
+use rapier_rods::app::run::{
+    resume_run, run_scene, signal, write_comparison, LabelledRun, RunOptions, RunResult, RunStatus,
+};
 use rapier_rods::app::scene::Scene;
 use rapier_rods::app::sweep::{self, runner, Mode, SweepError, SweepOptions};
 use rapier_rods::app::viewer::{self, ViewerOptions, MAX_DATA_BYTES_LIMIT};
@@ -57,6 +59,31 @@ enum Command {
         /// No progress bar.
         #[arg(long)]
         quiet: bool,
+        /// Write a checkpoint (OUT/checkpoint.json) every T simulated seconds and at the end;
+        /// `rapier-rods resume OUT/checkpoint.json` continues the run.
+        #[arg(long, value_name = "T", allow_negative_numbers = true)]
+        checkpoint_every: Option<f64>,
+        /// Delete an earlier run's files in the output folder instead of refusing it.
+        #[arg(long)]
+        force: bool,
+        /// The most steps the run may take (default: the scene's guards.max_steps, 1e9).
+        #[arg(long, value_name = "N", allow_negative_numbers = true)]
+        max_steps: Option<f64>,
+        /// Stop after N steps (a quick check of a scene), as if the duration were reached.
+        #[arg(long, value_name = "N")]
+        steps: Option<u64>,
+    },
+    /// Continues a run from its checkpoint, in the checkpoint's folder: the files come out as
+    /// those of the unbroken run.
+    Resume {
+        /// The checkpoint (OUT/checkpoint.json).
+        checkpoint: PathBuf,
+        /// Simulated time to reach (s; default: the run's duration).
+        #[arg(long, allow_negative_numbers = true)]
+        duration: Option<f64>,
+        /// No progress bar.
+        #[arg(long)]
+        quiet: bool,
     },
     /// Runs scenes under both laws, side by side: pictures and a table.
     Compare {
@@ -69,6 +96,9 @@ enum Command {
         /// Simulated time (s), instead of each scene's duration.
         #[arg(long, allow_negative_numbers = true)]
         duration: Option<f64>,
+        /// Delete earlier runs' files in the run folders instead of refusing them.
+        #[arg(long)]
+        force: bool,
     },
     /// Writes OUT_DIR/viewer.html: a 3D replay of a run (rods, walls, play/pause, time slider,
     /// orbit camera) that opens in a browser with no network.
@@ -140,9 +170,49 @@ enum Command {
 
 fn main() {
     let cli = Cli::parse();
-    if let Err(e) = execute(cli.command) {
-        eprintln!("error: {e}");
-        std::process::exit(1);
+    match execute(cli.command) {
+        Ok(0) => {}
+        Ok(code) => std::process::exit(code),
+        Err(e) => {
+            eprintln!("error: {e}");
+            std::process::exit(1);
+        }
+    }
+}
+
+/// Prints a run's line; the exit code: 0, or 128 + the signal that stopped it (130 for
+/// SIGINT, 143 for SIGTERM).
+fn report(result: &RunResult, dir: &Path) -> i32 {
+    let m = &result.summary;
+    for w in &m.warnings {
+        eprintln!("warning: {w}");
+    }
+    let stopped = match (m.status, m.signal.as_deref()) {
+        (RunStatus::Interrupted, Some(name)) => format!(
+            "interrupted by {name} at t = {} s; resume with: rapier-rods resume {}; ",
+            m.duration,
+            m.checkpoint
+                .as_deref()
+                .unwrap_or(Path::new("(no checkpoint)"))
+                .display()
+        ),
+        _ => String::new(),
+    };
+    println!(
+        "{stopped}{} steps of {:.3e} s in {:.2} s ({:.2} s per simulated s); energy {:.4e} -> {:.4e} J; files in {}",
+        m.steps,
+        m.time_step,
+        m.wall_time_s,
+        m.wall_time_per_simulated_second,
+        m.energy_start,
+        m.energy_end,
+        dir.display()
+    );
+    match m.signal.as_deref() {
+        Some("SIGINT") => 128 + signal::SIGINT,
+        Some("SIGTERM") => 128 + signal::SIGTERM,
+        Some(_) => 1,
+        None => 0,
     }
 }
 
@@ -162,7 +232,7 @@ fn check_duration(duration: Option<f64>) -> Result<(), String> {
     }
 }
 
-fn execute(command: Command) -> Result<(), Box<dyn std::error::Error>> {
+fn execute(command: Command) -> Result<i32, Box<dyn std::error::Error>> {
     match command {
         Command::Run {
             scene,
@@ -170,6 +240,10 @@ fn execute(command: Command) -> Result<(), Box<dyn std::error::Error>> {
             out,
             duration,
             quiet,
+            checkpoint_every,
+            force,
+            max_steps,
+            steps,
         } => {
             check_duration(duration)?;
             let s = Scene::load(&scene)?;
@@ -188,27 +262,37 @@ fn execute(command: Command) -> Result<(), Box<dyn std::error::Error>> {
                     progress_group: None,
                     duration,
                     label: Some(format!("{} ({law_name})", stem(&scene))),
+                    checkpoint_every,
+                    force,
+                    max_steps,
+                    handle_signals: true,
+                    steps,
                 },
             )?;
-            let m = &result.summary;
-            for w in &m.warnings {
-                eprintln!("warning: {w}");
-            }
-            println!(
-                "{} steps of {:.3e} s in {:.2} s ({:.2} s per simulated s); energy {:.4e} -> {:.4e} J; files in {}",
-                m.steps,
-                m.time_step,
-                m.wall_time_s,
-                m.wall_time_per_simulated_second,
-                m.energy_start,
-                m.energy_end,
-                dir.display()
-            );
+            return Ok(report(&result, &dir));
+        }
+        Command::Resume {
+            checkpoint,
+            duration,
+            quiet,
+        } => {
+            let result = resume_run(
+                &checkpoint,
+                duration,
+                &RunOptions {
+                    progress: !quiet,
+                    handle_signals: true,
+                    ..RunOptions::default()
+                },
+            )?;
+            let dir = checkpoint.parent().unwrap_or(Path::new("."));
+            return Ok(report(&result, dir));
         }
         Command::Compare {
             scenes,
             out,
             duration,
+            force,
         } => {
             check_duration(duration)?;
             let mut runs = Vec::new();
@@ -228,6 +312,8 @@ fn execute(command: Command) -> Result<(), Box<dyn std::error::Error>> {
                             progress_group: None,
                             duration,
                             label: Some(format!("{} ({name})", stem(path))),
+                            force,
+                            ..RunOptions::default()
                         },
                     )?;
                     runs.push(LabelledRun {
@@ -360,7 +446,7 @@ fn execute(command: Command) -> Result<(), Box<dyn std::error::Error>> {
             }
         }
     }
-    Ok(())
+    Ok(0)
 }
 
 fn pattern_json(law: &rapier_rods::PatternLaw) -> Value {

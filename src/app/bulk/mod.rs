@@ -34,6 +34,19 @@ use std::path::{Path, PathBuf};
 
 pub use files::{BulkSummary, MeasureSummary, PourSummary, SinkSummary};
 
+/// The state of a [`BulkRun`] in a checkpoint: rods poured by each pour, each sink's totals
+/// and samples, each measurement's samples.
+#[derive(Clone, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct BulkState {
+    /// Rods inserted by each pour.
+    pub poured: Vec<u64>,
+    /// Each sink's state.
+    pub sinks: Vec<crate::app::sink::SinkState>,
+    /// Each measurement's state.
+    pub measurements: Vec<crate::app::measure::MeasureState>,
+}
+
 /// Pours, sinks and measurements of a run (see the module doc).
 #[derive(Clone, Debug, Default)]
 pub struct BulkRun {
@@ -113,6 +126,45 @@ impl BulkRun {
         for (_, recorder) in &mut self.recorders {
             recorder.sample(world);
         }
+    }
+
+    /// What a resumed run needs to continue as the unbroken run would (see [`BulkState`]).
+    pub fn state(&self) -> BulkState {
+        BulkState {
+            poured: self.pours.iter().map(|(_, p)| p.poured()).collect(),
+            sinks: self.sinks.iter().map(|(_, s)| s.state()).collect(),
+            measurements: self.recorders.iter().map(|(_, r)| r.state()).collect(),
+        }
+    }
+
+    /// Continues from a [`BulkRun::state`] of the same scene; refused if its counts differ.
+    pub fn set_state(&mut self, state: &BulkState) -> Result<(), String> {
+        let counts = [
+            (self.pours.len(), state.poured.len(), "pours"),
+            (self.sinks.len(), state.sinks.len(), "sinks"),
+            (
+                self.recorders.len(),
+                state.measurements.len(),
+                "measurements",
+            ),
+        ];
+        for (have, saved, what) in counts {
+            if have != saved {
+                return Err(format!(
+                    "the checkpoint holds {saved} {what}, the scene {have}"
+                ));
+            }
+        }
+        for ((_, p), n) in self.pours.iter_mut().zip(&state.poured) {
+            p.set_poured(*n);
+        }
+        for ((_, s), saved) in self.sinks.iter_mut().zip(&state.sinks) {
+            s.set_state(saved);
+        }
+        for ((_, r), saved) in self.recorders.iter_mut().zip(&state.measurements) {
+            r.set_state(saved);
+        }
+        Ok(())
     }
 
     /// What the run's bulk actions did.

@@ -194,6 +194,14 @@ impl Pourer {
         n
     }
 
+    /// Continues a pour that had inserted `poured` rods (see [`Pourer::poured`]): all a
+    /// resumed run needs, as each rod's random stream is drawn from the seed and its index
+    /// and the placer's buffers are refilled at each call.
+    pub fn set_poured(&mut self, poured: u64) {
+        self.next = poured.min(self.count);
+        self.inserted.clear();
+    }
+
     /// The handles of the rods the last call inserted.
     pub fn last_inserted(&self) -> &[RodHandle] {
         &self.inserted

@@ -216,7 +216,7 @@ mod tests {
         let materials = MaterialSet::paper();
         let brass = materials.id("brass").unwrap();
         let mut world = RodWorld::new(materials);
-        world.set_gravity(Vector::new(0.0, 0.0, -G));
+        world.set_gravity(Vector::new(0.0, 0.0, -G)).unwrap();
         let ball = world
             .insert_rod(
                 RodBuilder::new(r, 0.0, brass)

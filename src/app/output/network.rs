@@ -257,7 +257,7 @@ mod tests {
             .unwrap();
         let (brass, abs) = (materials.id("brass").unwrap(), materials.id("abs").unwrap());
         let mut world = RodWorld::new(materials);
-        world.set_gravity(Vector::new(0.0, 0.0, -G));
+        world.set_gravity(Vector::new(0.0, 0.0, -G)).unwrap();
         world
             .insert_wall(WallBuilder::plane(Vector::ZERO, Vector::Z, abs))
             .unwrap();

@@ -1,0 +1,94 @@
+//! The run's folder: created and checked writable before the first step, and refused if it
+//! holds an earlier run's files unless `--force`, which deletes exactly those files.
+
+use super::RunError;
+use std::path::{Path, PathBuf};
+
+/// The files every run writes besides its recorders': `summary.json`, and the checkpoints.
+const SUMMARY: &str = "summary.json";
+/// Every checkpoint's name starts with this.
+pub const CHECKPOINT_PREFIX: &str = "checkpoint";
+
+/// Whether `name`, an entry of the run's folder, is a file of a run: one of `files` (the
+/// recorders' files of this run), `summary.json`, a checkpoint, or a bulk file of a run with
+/// other names (`measure_*`, `sink_*`).
+fn is_run_file(name: &str, files: &[PathBuf]) -> bool {
+    let bulk = (name.starts_with("measure_") || name.starts_with("sink_"))
+        && (name.ends_with(".csv") || name.ends_with(".png"));
+    files.iter().any(|f| f.as_os_str() == name)
+        || name == SUMMARY
+        || name.starts_with(CHECKPOINT_PREFIX)
+        || bulk
+}
+
+fn folder_error(dir: &Path, message: String) -> RunError {
+    RunError::Folder {
+        path: dir.to_path_buf(),
+        message,
+    }
+}
+
+/// Makes `dir` ready for a fresh run writing `files` (relative to it): creates it, checks
+/// that a file can be written in it, and refuses it if it holds a run's files, unless
+/// `force` (then those files and folders are deleted, nothing else).
+pub fn prepare(dir: &Path, files: &[PathBuf], force: bool) -> Result<(), RunError> {
+    if dir.exists() && !dir.is_dir() {
+        return Err(folder_error(dir, "is not a folder".to_string()));
+    }
+    std::fs::create_dir_all(dir)
+        .map_err(|e| folder_error(dir, format!("cannot be created: {e}")))?;
+    check_writable(dir)?;
+    let entries =
+        std::fs::read_dir(dir).map_err(|e| folder_error(dir, format!("cannot be read: {e}")))?;
+    let mut earlier: Vec<PathBuf> = entries
+        .flatten()
+        .filter(|e| is_run_file(&e.file_name().to_string_lossy(), files))
+        .map(|e| e.path())
+        .collect();
+    earlier.sort();
+    if earlier.is_empty() {
+        return Ok(());
+    }
+    if !force {
+        let names: Vec<String> = earlier
+            .iter()
+            .take(5)
+            .map(|p| {
+                p.file_name()
+                    .unwrap_or_default()
+                    .to_string_lossy()
+                    .into_owned()
+            })
+            .collect();
+        let more = match earlier.len() {
+            n if n > 5 => format!(" and {} more", n - 5),
+            _ => String::new(),
+        };
+        return Err(folder_error(
+            dir,
+            format!(
+                "holds an earlier run's files ({}{more}): choose another --out, or pass \
+                 --force to delete them first",
+                names.join(", ")
+            ),
+        ));
+    }
+    for path in earlier {
+        let removed = if path.is_dir() {
+            std::fs::remove_dir_all(&path)
+        } else {
+            std::fs::remove_file(&path)
+        };
+        removed.map_err(|e| folder_error(dir, format!("cannot delete {}: {e}", path.display())))?;
+    }
+    Ok(())
+}
+
+/// Writes and deletes a probe file.
+fn check_writable(dir: &Path) -> Result<(), RunError> {
+    let probe = dir.join(format!(".rapier-rods-probe-{}", std::process::id()));
+    std::fs::write(&probe, b"probe")
+        .map_err(|e| folder_error(dir, format!("is not writable: {e}")))?;
+    let _ = std::fs::remove_file(&probe);
+    Ok(())
+}
