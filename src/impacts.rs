@@ -17,7 +17,9 @@ use std::collections::HashMap;
 use std::hash::{BuildHasherDefault, Hasher};
 
 /// The second body of an impact.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+#[derive(
+    Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, serde::Serialize, serde::Deserialize,
+)]
 pub enum Partner {
     /// A rod, by index.
     Rod(u32),
@@ -35,7 +37,9 @@ impl std::fmt::Display for Partner {
 }
 
 /// A set of contact patterns.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+#[derive(
+    Clone, Copy, Debug, Default, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize,
+)]
 pub struct PatternSet(u8);
 
 impl PatternSet {
@@ -71,7 +75,7 @@ impl std::fmt::Display for PatternSet {
 }
 
 /// One contact between two bodies, from its first step to its last.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Impact {
     /// The rod (the first body of the pipeline's records).
     pub rod: u32,
@@ -104,11 +108,15 @@ pub struct Impact {
 
 /// The running records of the open contacts and the finished ones (see the
 /// [module](self) documentation).
-#[derive(Clone, Debug, Default)]
+///
+/// It serialises (for a run's checkpoints) without its index, which is rebuilt on reading.
+#[derive(Clone, Debug, Default, serde::Serialize, serde::Deserialize)]
+#[serde(from = "LogState")]
 pub struct ImpactLog {
     open: Vec<Impact>,
     /// For each open impact: the step it was last seen, and its normal force then.
     seen: Vec<(u64, f64)>,
+    #[serde(skip)]
     index: HashMap<u64, usize, BuildHasherDefault<PairHasher>>,
     finished: Vec<Impact>,
     step: u64,
@@ -216,6 +224,33 @@ impl ImpactLog {
                 .then(a.other.cmp(&b.other))
         });
         all
+    }
+}
+
+/// An [`ImpactLog`] as read from a checkpoint, before its index is rebuilt.
+#[derive(serde::Deserialize)]
+struct LogState {
+    open: Vec<Impact>,
+    seen: Vec<(u64, f64)>,
+    finished: Vec<Impact>,
+    step: u64,
+}
+
+impl From<LogState> for ImpactLog {
+    fn from(s: LogState) -> Self {
+        let index = s
+            .open
+            .iter()
+            .enumerate()
+            .map(|(i, impact)| (key(impact.rod, impact.other), i))
+            .collect();
+        ImpactLog {
+            open: s.open,
+            seen: s.seen,
+            index,
+            finished: s.finished,
+            step: s.step,
+        }
     }
 }
 

@@ -121,7 +121,12 @@ fn a_run_of_t_resumed_for_t_writes_the_bytes_of_a_run_of_2t() {
         let first_part = rows(&split.join("trajectory.csv"));
         ok(&["resume", &s(&checkpoint), "--duration", two_t, "--quiet"]);
         assert!(rows(&split.join("trajectory.csv")) > first_part);
-        let mut names = vec!["trajectory.csv", "contacts.csv"];
+        let mut names = vec![
+            "trajectory.csv",
+            "contacts.csv",
+            "energy.csv",
+            "impacts.csv",
+        ];
         names.extend(bulk.iter().copied());
         assert_same(&whole, &split, &names);
         if !bulk.is_empty() {
@@ -189,7 +194,7 @@ fn sigint_midway_leaves_a_checkpoint_that_resumes_to_the_unbroken_run() {
     let stopped_at = summary["duration"].as_f64().unwrap();
     assert!(stopped_at > 0.0 && stopped_at < 0.2, "{stopped_at}");
     // every table is whole rows, up to the stop
-    for table in ["trajectory.csv", "contacts.csv"] {
+    for table in ["trajectory.csv", "contacts.csv", "energy.csv"] {
         let text = std::fs::read_to_string(cut.join(table)).unwrap();
         assert!(text.ends_with('\n'));
         let width = text.lines().next().unwrap().split(',').count();
@@ -208,7 +213,16 @@ fn sigint_midway_leaves_a_checkpoint_that_resumes_to_the_unbroken_run() {
         &s(&whole),
         "--quiet",
     ]);
-    assert_same(&whole, &cut, &["trajectory.csv", "contacts.csv"]);
+    assert_same(
+        &whole,
+        &cut,
+        &[
+            "trajectory.csv",
+            "contacts.csv",
+            "energy.csv",
+            "impacts.csv",
+        ],
+    );
     let summary: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(cut.join("summary.json")).unwrap()).unwrap();
     assert_eq!(summary["status"], "finished");

@@ -495,6 +495,18 @@ pub struct OutputSpec {
     /// Interval between VTK frames (s); default 0.05.
     #[serde(default = "default_vtk_interval")]
     pub vtk_interval: f64,
+    /// Whether to keep the impact log (`impacts.csv`: every contact, fed every step);
+    /// default true. Large bulk runs may turn it off: it costs a look-up per contact per step.
+    #[serde(default = "default_true")]
+    pub impacts: bool,
+    /// Whether to write the contact network beside the VTK frames (`vtk/network_*.vtp`);
+    /// default true.
+    #[serde(default = "default_true")]
+    pub network: bool,
+}
+
+fn default_true() -> bool {
+    true
 }
 
 fn default_sample_interval() -> f64 {
@@ -513,6 +525,8 @@ impl Default for OutputSpec {
             sample_interval: default_sample_interval(),
             contact_interval: default_contact_interval(),
             vtk_interval: default_vtk_interval(),
+            impacts: true,
+            network: true,
         }
     }
 }

@@ -196,6 +196,27 @@ impl CsvStream {
         Ok(())
     }
 
+    /// Appends one row that `fill` writes into an empty line (its fields, comma-separated,
+    /// without the newline): for tables whose rows other modules format (energy.csv).
+    pub fn write_row(&mut self, fill: impl FnOnce(&mut String)) -> Result<(), OutputError> {
+        self.line.clear();
+        fill(&mut self.line);
+        if self.line.ends_with('\n') {
+            self.line.pop();
+        }
+        if self.line.contains('\n') || self.line.contains("NaN") || self.line.contains("inf") {
+            return Err(csv_error(
+                &self.path,
+                format!(
+                    "row {}: not one row of finite numbers: {:?}",
+                    self.mark.rows, self.line
+                ),
+            ));
+        }
+        self.line.push('\n');
+        self.write_line(true)
+    }
+
     /// Appends one trajectory row (see [`write_trajectory_csv`] for the columns).
     pub fn write_trajectory(&mut self, r: &RodSample) -> Result<(), OutputError> {
         let named = trajectory_values(r);

@@ -6,7 +6,8 @@ use super::action::Action;
 use super::actions::BulkActions;
 use super::recorder::Recorder;
 use super::recorders::{
-    BulkFiles, Contacts, Geometry, SharedBulk, Snapshots, Statistics, Trajectory, VtkFrames,
+    BulkFiles, Contacts, EnergyFile, Geometry, Impacts, NetworkFrames, SharedBulk, Snapshots,
+    Statistics, Trajectory, VtkFrames,
 };
 use crate::app::scene::{ChuteInfo, Scene};
 use crate::world::ContactModel;
@@ -55,7 +56,7 @@ pub fn recorders(ctx: &RunContext) -> Vec<Box<dyn Recorder>> {
     let extent = ctx
         .chute
         .map(|c| ((0.0, c.length), (-0.5 * c.width, 0.5 * c.width)));
-    vec![
+    let mut list: Vec<Box<dyn Recorder>> = vec![
         Box::new(Trajectory::new(
             ctx.every(out.sample_interval),
             ctx.label.clone(),
@@ -70,8 +71,16 @@ pub fn recorders(ctx: &RunContext) -> Vec<Box<dyn Recorder>> {
         Box::new(Statistics::new()),
         Box::new(Geometry::new()),
         Box::new(BulkFiles::new(ctx.bulk.clone())),
-        // more recorders: one line each, e.g. `Box::new(EnergySeries::new(ctx)),`
-    ]
+        Box::new(EnergyFile::new(ctx.every(out.sample_interval))),
+        // more recorders: one line each
+    ];
+    if out.network {
+        list.push(Box::new(NetworkFrames::new(ctx.every(out.vtk_interval))));
+    }
+    if out.impacts {
+        list.push(Box::new(Impacts::new()));
+    }
+    list
 }
 
 /// The actions of a run, in the order they act before each step.

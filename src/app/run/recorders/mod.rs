@@ -1,10 +1,14 @@
 //! The run's own recorders (see [`super::recorder::Recorder`]): the trajectory table and its
 //! x history, the contact table, the VTK frames, the summary's statistics, the snapshots
-//! plot, the viewer's geometry, and the bulk files (measurements, sinks, packing).
+//! plot, the viewer's geometry, the bulk files (measurements, sinks, packing), the energy
+//! balance, the impact log and the contact network.
 
 mod bulk;
 mod contacts;
+mod energy;
 mod geometry;
+mod impacts;
+mod network;
 mod snapshots;
 mod statistics;
 mod trajectory;
@@ -12,7 +16,10 @@ mod vtk;
 
 pub use bulk::{BulkFiles, SharedBulk};
 pub use contacts::Contacts;
+pub use energy::EnergyFile;
 pub use geometry::Geometry;
+pub use impacts::Impacts;
+pub use network::NetworkFrames;
 pub use snapshots::Snapshots;
 pub use statistics::Statistics;
 pub use trajectory::Trajectory;
