@@ -116,11 +116,14 @@ impl Recorder for Statistics {
             return Ok(());
         }
         for c in frame.world.contacts() {
-            *self
-                .tally
-                .counts
-                .entry(c.pattern().name().to_string())
-                .or_default() += 1;
+            // a look-up by &str: no key allocated per contact per step
+            let name = c.pattern().name();
+            match self.tally.counts.get_mut(name) {
+                Some(count) => *count += 1,
+                None => {
+                    self.tally.counts.insert(name.to_string(), 1);
+                }
+            }
             self.tally.largest_overlap = self.tally.largest_overlap.max(c.forces.overlap);
             if let ContactOther::Rod(j) = c.other {
                 self.touch(frame, c.rod1 as usize, j as usize);
