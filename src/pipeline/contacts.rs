@@ -35,6 +35,9 @@ pub(crate) struct ContactStage {
     axes: Vec<RodAxis>,
     /// Each rod's velocities at the last call, for the centred velocities of the dashpots.
     previous_velocity: Vec<(Vector, Vector)>,
+    /// Each rod's velocities as this call read them (with its pose, in one pass over the
+    /// bodies); they become `previous_velocity` at the end of the call.
+    velocity_now: Vec<(Vector, Vector)>,
     accumulated: Vec<(Vector, Vector)>,
     had_force: Vec<bool>,
     movable: Vec<bool>,
@@ -64,6 +67,7 @@ impl ContactStage {
     pub fn add_rod(&mut self, axis: RodAxis, velocity: (Vector, Vector)) {
         self.axes.push(axis);
         self.previous_velocity.push(velocity);
+        self.velocity_now.push(velocity);
         self.accumulated.push((Vector::ZERO, Vector::ZERO));
         self.had_force.push(false);
         self.movable.push(true);
@@ -187,10 +191,14 @@ impl ContactStage {
                     let axis = &mut self.axes[i];
                     axis.center = pose.translation;
                     axis.axis = pose.rotation * Vector::Z;
+                    self.velocity_now[i] = (rb.linvel(), rb.angvel());
                     self.movable[i] = rb.is_dynamic();
                     self.present[i] = true;
                 }
-                None => self.present[i] = false,
+                None => {
+                    self.present[i] = false;
+                    self.velocity_now[i] = self.previous_velocity[i];
+                }
             }
         }
     }
@@ -465,11 +473,8 @@ impl ContactStage {
     }
 
     fn write_forces(&mut self, rods: &[RodEntry], bodies: &mut RigidBodySet) {
-        for (rod, previous) in rods.iter().zip(self.previous_velocity.iter_mut()) {
-            if let Some(rb) = bodies.get(rod.handle.body) {
-                *previous = (rb.linvel(), rb.angvel());
-            }
-        }
+        // the velocities read with the poses (apply_forces changes none)
+        std::mem::swap(&mut self.previous_velocity, &mut self.velocity_now);
         for (rod, (acc, had)) in rods
             .iter()
             .zip(self.accumulated.iter().zip(self.had_force.iter_mut()))
