@@ -2,8 +2,8 @@
 //! packings, rod removal and sinks.
 
 use rapier_rods::app::measure::{
-    coordination, flow_rate, kinetic_energy, mean_angle_deg, nematic_order, rod_states,
-    volume_fraction, FlowSample, MeasureSpec, RodState,
+    coordination, flow_rate, in_azimuthal_frame, kinetic_energy, mean_angle_deg, nematic_order,
+    rod_states, volume_fraction, FlowSample, MeasureSpec, RodState,
 };
 use rapier_rods::app::packing::{packing_from_world, parse_packing, read_packing, write_packing};
 use rapier_rods::app::region::Region;
@@ -240,6 +240,85 @@ fn mean_angle_to_a_direction() {
         .collect();
     let m = mean_angle_deg(&fib, &all, Vector::Z).unwrap();
     assert!((m - 1f64.to_degrees()).abs() < 0.05, "{m}");
+}
+
+/// Rods on a ring about a tilted line through an off-origin point, each at `tilt` degrees from
+/// the ring's tangent towards the axis (the angle a drum's rods make with their azimuthal flow).
+fn ring(point: Vector, axis: Vector, tilt: f64, n: usize) -> Vec<RodState> {
+    let axis = axis.normalize();
+    let e1 = axis.any_orthonormal_vector();
+    let e2 = axis.cross(e1);
+    (0..n)
+        .map(|i| {
+            let phi = 2.0 * PI * i as f64 / n as f64;
+            let e_r = e1 * phi.cos() + e2 * phi.sin();
+            let e_phi = axis.cross(e_r);
+            let t = tilt.to_radians();
+            // every other rod reversed: the same rod
+            let sign = if i % 2 == 0 { 1.0 } else { -1.0 };
+            let u = (e_phi * t.cos() + axis * t.sin()) * sign;
+            state(
+                i,
+                point + e_r * 0.05 + axis * (0.01 * i as f64 / n as f64),
+                u,
+                1e-3,
+                4e-3,
+            )
+        })
+        .collect()
+}
+
+#[test]
+fn a_ring_of_tangent_rods_is_aligned_in_the_azimuthal_frame() {
+    let all = Region::Box {
+        min: [-1.0; 3],
+        max: [1.0; 3],
+    };
+    let (point, axis) = (Vector::new(0.02, -0.01, 0.03), Vector::new(0.3, 1.0, -0.2));
+    let mut local = Vec::new();
+    for tilt in [0.0, 20.0, 90.0] {
+        let rods = ring(point, axis, tilt, 36);
+        in_azimuthal_frame(&rods, point, axis.normalize(), &mut local);
+        // one local direction for every rod: S2 = 1, at `tilt` from e_phi (the local y)
+        let order = nematic_order(&local, &all).unwrap();
+        assert!(
+            (order.s2 - 1.0).abs() < 1e-9,
+            "tilt {tilt}: S2 {}",
+            order.s2
+        );
+        let m = mean_angle_deg(&local, &all, Vector::Y).unwrap();
+        assert!((m - tilt).abs() < 1e-6, "tilt {tilt}: {m}");
+        // centres untouched
+        assert!(rods
+            .iter()
+            .zip(&local)
+            .all(|(a, b)| a.axis.center == b.axis.center));
+    }
+    // in world components the tangent ring is a planar set: S2 = 1/4 (see nematic_order)
+    let world = nematic_order(&ring(point, axis, 0.0, 36), &all).unwrap();
+    assert!((world.s2 - 0.25).abs() < 1e-9, "{}", world.s2);
+    // a scene's azimuthal flow direction is read, and a zero axis is refused by name
+    let spec = |axis: &str| -> MeasureSpec {
+        serde_json::from_str(&format!(
+            r#"{{ "region": {{ "box": {{ "min": [-1,-1,-1], "max": [1,1,1] }} }}, "interval": 0.01,
+                 "flow_direction": {{ "azimuthal": {{ "point": [0, 0, 0], "axis": {axis} }} }} }}"#
+        ))
+        .unwrap()
+    };
+    assert!(spec("[0, 1, 0]").recorder("measure[0]").is_ok());
+    let e = spec("[0, 0, 0]")
+        .recorder("measure[0]")
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.starts_with("measure[0].flow_direction.azimuthal.axis"),
+        "{e}"
+    );
+    let typo: Result<MeasureSpec, _> = serde_json::from_str(
+        r#"{ "region": { "box": { "min": [0,0,0], "max": [1,1,1] } }, "interval": 0.01,
+             "flow_direction": { "azimuth": { "point": [0, 0, 0], "axis": [0, 1, 0] } } }"#,
+    );
+    assert!(typo.is_err());
 }
 
 #[test]

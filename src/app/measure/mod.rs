@@ -24,8 +24,8 @@ mod volume;
 
 pub use contacts::{coordination, Coordination};
 pub use flow::{flow_rate, FlowRate, FlowSample, PlaneCounter};
-pub use order::{mean_angle_deg, nematic_order, NematicOrder};
-pub use recorder::{MeasureRow, MeasureSpec, Recorder, COLUMNS};
+pub use order::{in_azimuthal_frame, mean_angle_deg, nematic_order, NematicOrder};
+pub use recorder::{FlowDirection, MeasureRow, MeasureSpec, Recorder, COLUMNS};
 pub use volume::{volume_fraction, volume_inside};
 
 use crate::app::region::Region;

@@ -70,3 +70,25 @@ pub fn mean_angle_deg(rods: &[RodState], region: &Region, direction: Vector) -> 
     }
     (n > 0).then(|| (sum / n as f64).to_degrees())
 }
+
+/// The rods with their axes written in the cylindrical frame about the line through `point`
+/// along unit `axis`: components (radial, azimuthal, axial) at each rod's centre, with
+/// `e_φ = axis × e_r`, so that a flow turning about `axis` (right-handed) runs along +e_φ.
+/// Centres are kept as they are (regions still apply in the world frame). A rod centred on
+/// the line has no radial direction: its axis is kept in world components. Fills `out`.
+pub fn in_azimuthal_frame(rods: &[RodState], point: Vector, axis: Vector, out: &mut Vec<RodState>) {
+    out.clear();
+    out.extend(rods.iter().map(|r| {
+        let off = r.axis.center - point;
+        let radial = off - axis * off.dot(axis);
+        let len = radial.length();
+        let mut local = *r;
+        if len > 0.0 {
+            let e_r = radial / len;
+            let e_phi = axis.cross(e_r);
+            let u = r.axis.axis;
+            local.axis.axis = Vector::new(u.dot(e_r), u.dot(e_phi), u.dot(axis));
+        }
+        local
+    }));
+}

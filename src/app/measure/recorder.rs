@@ -2,8 +2,8 @@
 //! whole to a CSV file.
 
 use super::{
-    coordination, kinetic_energy, mean_angle_deg, nematic_order, rod_states, volume_fraction,
-    RodState,
+    coordination, in_azimuthal_frame, kinetic_energy, mean_angle_deg, nematic_order, rod_states,
+    volume_fraction, RodState,
 };
 use crate::app::output::{fmt_num, write_atomic, OutputError};
 use crate::app::region::Region;
@@ -32,15 +32,84 @@ pub struct MeasureSpec {
     /// First sample time (s).
     #[serde(default)]
     pub start: f64,
-    /// Direction for the mean angle of the axes (any length).
+    /// The flow direction for the mean angle of the axes: a direction `[x, y, z]` (any
+    /// length), or `{"azimuthal": {"point": [..], "axis": [..]}}` for a flow turning about a
+    /// line (a drum, an annular shear cell), the direction then being each rod's own e_φ
+    /// and S2 and the director computed in the local (radial, azimuthal, axial) frame (see
+    /// [`FlowDirection`]).
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub flow_direction: Option<[f64; 3]>,
+    pub flow_direction: Option<FlowDirection>,
     /// Contacts at or below this normal force (N) are not counted in the coordination.
     #[serde(default)]
     pub min_normal_force: f64,
 }
 
-/// One sample.
+/// The flow direction of a measurement, as written in scene files: `[x, y, z]` or
+/// `{"azimuthal": {"point": [x, y, z], "axis": [x, y, z]}}`.
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+#[serde(untagged)]
+pub enum FlowDirection {
+    /// One direction everywhere (any length).
+    Fixed([f64; 3]),
+    /// Turning about a line.
+    Azimuthal {
+        /// The line.
+        azimuthal: AzimuthalSpec,
+    },
+}
+
+/// The line a flow turns about (right-handed about `axis`).
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct AzimuthalSpec {
+    /// A point of the line (m).
+    pub point: [f64; 3],
+    /// Its direction (any length).
+    pub axis: [f64; 3],
+}
+
+impl<'de> serde::Deserialize<'de> for FlowDirection {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        use serde::de::{self, MapAccess, SeqAccess, Visitor};
+        use serde::Deserialize;
+        struct V;
+        impl<'de> Visitor<'de> for V {
+            type Value = FlowDirection;
+            fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+                f.write_str(
+                    "a direction [x, y, z] or {\"azimuthal\": {\"point\": [..], \"axis\": [..]}}",
+                )
+            }
+            fn visit_seq<A: SeqAccess<'de>>(self, seq: A) -> Result<FlowDirection, A::Error> {
+                <[f64; 3]>::deserialize(de::value::SeqAccessDeserializer::new(seq))
+                    .map(FlowDirection::Fixed)
+            }
+            fn visit_map<A: MapAccess<'de>>(self, map: A) -> Result<FlowDirection, A::Error> {
+                #[derive(serde::Deserialize)]
+                #[serde(deny_unknown_fields)]
+                struct Tagged {
+                    azimuthal: AzimuthalSpec,
+                }
+                Tagged::deserialize(de::value::MapAccessDeserializer::new(map)).map(|t| {
+                    FlowDirection::Azimuthal {
+                        azimuthal: t.azimuthal,
+                    }
+                })
+            }
+        }
+        d.deserialize_any(V)
+    }
+}
+
+/// A checked flow direction.
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum Flow {
+    Fixed(Vector),
+    Azimuthal { point: Vector, axis: Vector },
+}
+
+/// One sample. With an azimuthal flow direction the director's components are (radial,
+/// azimuthal, axial).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct MeasureRow {
     /// Time (s).
@@ -88,11 +157,12 @@ pub struct Recorder {
     region: Region,
     interval: f64,
     start: f64,
-    direction: Option<Vector>,
+    direction: Option<Flow>,
     min_normal_force: f64,
     samples_taken: u64,
     rows: Vec<MeasureRow>,
     states: Vec<RodState>,
+    local: Vec<RodState>,
     flags: Vec<bool>,
 }
 
@@ -114,18 +184,33 @@ impl MeasureSpec {
                 "must be a finite time in seconds",
             ));
         }
-        let direction = match self.flow_direction {
+        let unit = |d: [f64; 3], field: String| {
+            let v = Vector::from_array(d);
+            if v.length() > 0.0 && v.is_finite() {
+                Ok(v.normalize())
+            } else {
+                Err(DemError::invalid(
+                    field,
+                    format!("{d:?}"),
+                    "must be a finite non-zero direction",
+                ))
+            }
+        };
+        let field = format!("{what}.flow_direction");
+        let direction = match &self.flow_direction {
             None => None,
-            Some(d) => {
-                let v = Vector::from_array(d);
-                if !(v.length() > 0.0 && v.is_finite()) {
+            Some(FlowDirection::Fixed(d)) => Some(Flow::Fixed(unit(*d, field)?)),
+            Some(FlowDirection::Azimuthal { azimuthal: a }) => {
+                let point = Vector::from_array(a.point);
+                if !point.is_finite() {
                     return Err(DemError::invalid(
-                        format!("{what}.flow_direction"),
-                        format!("{d:?}"),
-                        "must be a finite non-zero direction",
+                        format!("{field}.azimuthal.point"),
+                        format!("{:?}", a.point),
+                        "must be finite (m)",
                     ));
                 }
-                Some(v.normalize())
+                let axis = unit(a.axis, format!("{field}.azimuthal.axis"))?;
+                Some(Flow::Azimuthal { point, axis })
             }
         };
         if !(self.min_normal_force >= 0.0 && self.min_normal_force.is_finite()) {
@@ -144,6 +229,7 @@ impl MeasureSpec {
             samples_taken: 0,
             rows: Vec::new(),
             states: Vec::new(),
+            local: Vec::new(),
             flags: Vec::new(),
         })
     }
@@ -185,7 +271,17 @@ impl Recorder {
             self.min_normal_force,
             &mut self.flags,
         );
-        let order = nematic_order(rods, &self.region);
+        // the axes for order and angle: world components, or the local cylindrical frame's
+        let (axes, direction) = match self.direction {
+            None => (rods, None),
+            Some(Flow::Fixed(d)) => (rods, Some(d)),
+            Some(Flow::Azimuthal { point, axis }) => {
+                in_azimuthal_frame(rods, point, axis, &mut self.local);
+                (&self.local, Some(Vector::Y))
+            }
+        };
+        let order = nematic_order(axes, &self.region);
+        let mean_angle = direction.and_then(|d| mean_angle_deg(axes, &self.region, d));
         let ke = kinetic_energy(rods, &self.region);
         MeasureRow {
             time: world.time(),
@@ -195,9 +291,7 @@ impl Recorder {
             wall_coordination: z.wall_contacts,
             s2: order.map(|o| o.s2),
             director: order.map(|o| o.director),
-            mean_angle_deg: self
-                .direction
-                .and_then(|d| mean_angle_deg(rods, &self.region, d)),
+            mean_angle_deg: mean_angle,
             kinetic_translational: ke.translational,
             kinetic_rotational: ke.rotational,
         }
