@@ -82,7 +82,8 @@ impl WallMotion {
                     "must be a finite time in seconds",
                 ));
             }
-            if !(p.end > p.start) {
+            // NaN fails too
+            if p.end.is_nan() || p.end <= p.start {
                 return Err(DemError::invalid(
                     format!("{field}.end"),
                     p.end,

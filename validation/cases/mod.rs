@@ -9,6 +9,9 @@
 //! paper, Hertz impact theory, rigid-body impulse solutions, closed-form kinematics.
 #![allow(dead_code)]
 
+pub mod bulk_hopper;
+pub mod bulk_packing;
+pub mod bulk_shear;
 pub mod chung_ooi;
 pub mod convergence;
 pub mod energy_switches;
@@ -510,6 +513,9 @@ pub fn all() -> Vec<(&'static str, CaseFn)> {
         ("rotation", rotation::run),
         ("stock_vs_paper", stock_vs_paper::run),
         ("convergence", convergence::run),
+        ("bulk_packing", bulk_packing::run),
+        ("bulk_hopper", bulk_hopper::run),
+        ("bulk_shear", bulk_shear::run),
     ]
 }
 
@@ -519,4 +525,77 @@ pub fn run_timed(f: CaseFn, ctx: &Ctx) -> CaseReport {
     let mut r = f(ctx);
     r.seconds = t0.elapsed().as_secs_f64();
     r
+}
+
+/// A results table committed by a long run (`validation/bulk_*/results.csv`): a header line,
+/// then one line a row; lines starting with `#` are remarks.
+pub struct Table {
+    /// Column names.
+    pub header: Vec<String>,
+    /// The rows, as text.
+    pub rows: Vec<Vec<String>>,
+    /// The `#` lines, without the `#`.
+    pub remarks: Vec<String>,
+}
+
+impl Table {
+    /// Reads `path`; the error names the file.
+    pub fn read(path: &Path) -> Result<Table, String> {
+        let text = std::fs::read_to_string(path).map_err(|e| format!("{}: {e}", path.display()))?;
+        let mut remarks = Vec::new();
+        let mut lines = text.lines().filter(|l| {
+            if let Some(r) = l.strip_prefix('#') {
+                remarks.push(r.trim().to_string());
+                false
+            } else {
+                !l.trim().is_empty()
+            }
+        });
+        let header: Vec<String> = lines
+            .next()
+            .ok_or_else(|| format!("{}: empty", path.display()))?
+            .split(',')
+            .map(str::to_string)
+            .collect();
+        let rows: Vec<Vec<String>> = lines
+            .map(|l| l.split(',').map(str::to_string).collect())
+            .collect();
+        Ok(Table {
+            header,
+            rows,
+            remarks,
+        })
+    }
+
+    /// The number in column `name` of row `i` (NaN if absent or not a number).
+    pub fn num(&self, i: usize, name: &str) -> f64 {
+        self.header
+            .iter()
+            .position(|h| h == name)
+            .and_then(|c| self.rows[i].get(c))
+            .and_then(|t| t.parse().ok())
+            .unwrap_or(f64::NAN)
+    }
+
+    /// The text in column `name` of row `i`.
+    pub fn text(&self, i: usize, name: &str) -> &str {
+        self.header
+            .iter()
+            .position(|h| h == name)
+            .and_then(|c| self.rows[i].get(c))
+            .map(String::as_str)
+            .unwrap_or("")
+    }
+}
+
+/// Mean and sample standard deviation (0 for one value).
+pub fn mean_sd(xs: &[f64]) -> (f64, f64) {
+    let n = xs.len() as f64;
+    let mean = xs.iter().sum::<f64>() / n;
+    let var = if xs.len() > 1 {
+        xs.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / (n - 1.0)
+    } else {
+        0.0
+    };
+    (mean, var.sqrt())
 }

@@ -1,0 +1,129 @@
+//! Bulk case 2 (issue 10): discharge of a flat-bottomed silo of rods (L/D = 2) through a
+//! circular orifice; the flow rates against the orifice diameter fitted to a Beverloo law with
+//! its exponent free. Reads the committed results of the long run
+//! (`validation/bulk_hopper/results.csv` and `fit.json`, made by
+//! `target/release/examples/bulk hopper`, see `docs/bulk.md`).
+
+use super::{crate_root, num, series, CaseReport, Check, Ctx, Row, Table};
+
+/// The exponent of Beverloo's law for a circular orifice in 3-D (Beverloo et al. 1961), found
+/// for rods too (Pongó et al. 2021, and the works they cite), and the issue's tolerance.
+pub const EXPONENT: (f64, f64) = (2.5, 0.3);
+
+/// Runs the case.
+pub fn run(ctx: &Ctx) -> CaseReport {
+    let mut rep = CaseReport::new(
+        "bulk_hopper",
+        "Silo discharge of rods (L/D = 2): Beverloo fit W = C (D_o - k d)^b, b free; clogging (committed long run)",
+    );
+    let dir = crate_root().join("validation/bulk_hopper");
+    let t = match Table::read(&dir.join("results.csv")) {
+        Ok(t) => t,
+        Err(e) => {
+            rep.errors.push(e);
+            return rep;
+        }
+    };
+    let fit: serde_json::Value = match std::fs::read_to_string(dir.join("fit.json"))
+        .map_err(|e| e.to_string())
+        .and_then(|s| serde_json::from_str(&s).map_err(|e| e.to_string()))
+    {
+        Ok(v) => v,
+        Err(e) => {
+            rep.errors.push(format!("fit.json: {e}"));
+            return rep;
+        }
+    };
+    let f = |k: &str| fit[k].as_f64().unwrap_or(f64::NAN);
+    rep.push(
+        Row::new("Beverloo exponent b (k, C and b fitted)", f("b"), EXPONENT.0, Check::Abs(EXPONENT.1))
+            .src("Beverloo et al. 1961 (5/2 for a circular orifice); Pongó et al. 2021 for rods; ±0.3 (issue 10)"),
+    );
+    rep.push(Row::report(
+        "k of that fit (orifice reduction, rod diameters)",
+        f("k"),
+    ));
+    rep.push(
+        Row::new(
+            "b with k = 1.5 held",
+            f("b_with_k_1_5"),
+            EXPONENT.0,
+            Check::Abs(EXPONENT.1),
+        )
+        .src("the same, with the usual k of spheres")
+        .info(),
+    );
+    rep.push(
+        Row::report(
+            "Beverloo C with b = 2.5, k = 1.5 (W / (ρ_b √g (D_o - 1.5 d)^2.5))",
+            f("beverloo_c_with_b_2_5_k_1_5"),
+        )
+        .src("0.55-0.65 for spheres (Nedderman 1992)"),
+    );
+    let mut table = String::from(
+        "| D_o (mm) | D_o / d | D_o / rod length | W (kg/s) | ± se | rods out | window (s) | clogged | bed φ | wall (s) |\n|---:|---:|---:|---:|---:|---:|---:|:---:|---:|---:|\n",
+    );
+    let mut points = Vec::new();
+    for i in 0..t.rows.len() {
+        let d = t.num(i, "orifice_m");
+        let w = t.num(i, "mass_rate_kg_s");
+        table.push_str(&format!(
+            "| {} | {} | {} | {} | {} | {} | {}-{} | {} | {} | {} |\n",
+            num(d * 1e3),
+            num(t.num(i, "orifice_over_d")),
+            num(t.num(i, "orifice_over_rod_length")),
+            num(w),
+            num(t.num(i, "mass_rate_se_kg_s")),
+            num(t.num(i, "removed")),
+            num(t.num(i, "window_start_s")),
+            num(t.num(i, "window_end_s")),
+            t.text(i, "clogged"),
+            num(t.num(i, "bed_volume_fraction")),
+            num(t.num(i, "wall_s")),
+        ));
+        if t.text(i, "clogged") != "true" {
+            points.push((d * 1e3, w));
+        }
+    }
+    let clogged: Vec<String> = (0..t.rows.len())
+        .filter(|&i| t.text(i, "clogged") == "true")
+        .map(|i| format!("{} mm", num(t.num(i, "orifice_m") * 1e3)))
+        .collect();
+    rep.notes.push(format!(
+        "{}\n\n{table}\nClogged (no rod out over the run's last 0.05 s): {}.\n\nFit: `{}`",
+        t.remarks.join(" "),
+        if clogged.is_empty() {
+            "none".to_string()
+        } else {
+            clogged.join(", ")
+        },
+        fit
+    ));
+    let (k, b, c) = (f("k"), f("b"), f("C"));
+    let d_rod = 2e-3;
+    let curve: Vec<(f64, f64)> = points
+        .iter()
+        .map(|p| p.0)
+        .map(|dmm| (dmm, c * (dmm * 1e-3 - k * d_rod).max(0.0).powf(b)))
+        .collect();
+    rep.plot(
+        ctx,
+        "bulk_hopper_rate.png",
+        "Mass flow rate against orifice diameter, with the fitted W = C (D_o - k d)^b",
+        (
+            "Silo discharge of rods, L/D = 2",
+            "orifice diameter D_o (mm)",
+            "mass flow rate W (kg/s)",
+        ),
+        &[
+            series("ours", 0, false, points),
+            series(
+                &format!("fit: b = {}, k = {}", num(b), num(k)),
+                1,
+                true,
+                curve,
+            ),
+        ],
+    );
+    rep
+}

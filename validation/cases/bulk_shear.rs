@@ -1,0 +1,132 @@
+//! Bulk case 3 (issue 10): alignment of rods in the sheared surface layer of a rotating drum,
+//! against Börzsönyi et al. (2012, PRL 108, 228302): the director makes a small angle θ with the
+//! streamlines, independent of the shear rate, falling as L/D grows. Reads the committed results
+//! of the long run (`validation/bulk_shear/results.csv`, made by
+//! `target/release/examples/bulk shear`, see `docs/bulk.md`).
+
+use super::{crate_root, num, series, CaseReport, Check, Ctx, Row, Table};
+
+/// "Small": the largest θ Börzsönyi et al. report over their particles (L/d from about 2 to 12;
+/// about 20° for the shortest, under 10° for the longest), as the bound for L/D >= 2.
+pub const SMALL_ANGLE_DEG: f64 = 25.0;
+/// Shear-rate independence: θ at two drum rates within this (degrees).
+pub const RATE_TOLERANCE_DEG: f64 = 5.0;
+
+/// Runs the case.
+pub fn run(ctx: &Ctx) -> CaseReport {
+    let mut rep = CaseReport::new(
+        "bulk_shear",
+        "Alignment of rods in the flowing layer of a rotating drum: S2 and θ against Börzsönyi et al. 2012 (committed long run)",
+    );
+    let t = match Table::read(&crate_root().join("validation/bulk_shear/results.csv")) {
+        Ok(t) => t,
+        Err(e) => {
+            rep.errors.push(e);
+            return rep;
+        }
+    };
+    let mut table = String::from(
+        "| L/D | Ω (rad/s) | rods | window (s) | layer rod-frames | layer speed (m/s) | S2 | θ (°) | mean rod angle (°) | bulk S2 (azimuthal frame) | wall (s) |\n|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n",
+    );
+    let mut by_aspect: Vec<(f64, f64, f64)> = Vec::new();
+    for i in 0..t.rows.len() {
+        let (a, w, theta, s2) = (
+            t.num(i, "aspect"),
+            t.num(i, "omega_rad_s"),
+            t.num(i, "theta_deg"),
+            t.num(i, "s2"),
+        );
+        table.push_str(&format!(
+            "| {a} | {w} | {} | {}-{} | {} | {} | {} | {} | {} | {} | {} |\n",
+            num(t.num(i, "rods")),
+            num(t.num(i, "window_start_s")),
+            num(t.num(i, "window_end_s")),
+            num(t.num(i, "layer_rod_frames")),
+            num(t.num(i, "layer_speed_m_s")),
+            num(s2),
+            num(theta),
+            num(t.num(i, "mean_rod_angle_deg")),
+            num(t.num(i, "bulk_s2_azimuthal")),
+            num(t.num(i, "wall_s")),
+        ));
+        rep.push(
+            Row::new(
+                format!("L/D = {a}, Ω = {w} rad/s: alignment angle θ (°)"),
+                theta,
+                SMALL_ANGLE_DEG,
+                Check::AtMost,
+            )
+            .src("Börzsönyi et al. 2012: small (≲ 20° at L/d ≈ 2, less for longer rods)"),
+        );
+        rep.push(Row::report(format!("L/D = {a}, Ω = {w} rad/s: S2 of the flowing layer"), s2).src(
+            "Börzsönyi et al. 2012: S2 grows with L/d (about 0.4-0.5 at L/d ≈ 2 to 0.8 and more at L/d ≥ 5, read off their Fig. 3)",
+        ));
+        if w == 3.0 {
+            by_aspect.push((a, theta, s2));
+        }
+    }
+    // the same L/D at two rates
+    for i in 0..t.rows.len() {
+        for j in 0..t.rows.len() {
+            let same = t.num(i, "aspect") == t.num(j, "aspect");
+            if same && t.num(i, "omega_rad_s") > t.num(j, "omega_rad_s") {
+                rep.push(
+                    Row::new(
+                        format!(
+                            "L/D = {}: θ at Ω = {} minus θ at Ω = {} rad/s (°)",
+                            t.num(i, "aspect"),
+                            t.num(i, "omega_rad_s"),
+                            t.num(j, "omega_rad_s")
+                        ),
+                        t.num(i, "theta_deg") - t.num(j, "theta_deg"),
+                        0.0,
+                        Check::Abs(RATE_TOLERANCE_DEG),
+                    )
+                    .src(
+                        "Börzsönyi et al. 2012: θ independent of the shear rate over three decades",
+                    ),
+                );
+            }
+        }
+    }
+    by_aspect.sort_by(|a, b| a.0.total_cmp(&b.0));
+    for w in by_aspect.windows(2) {
+        rep.push(
+            Row::new(
+                format!("θ at L/D = {} below θ at L/D = {} (°)", w[1].0, w[0].0),
+                w[1].1,
+                w[0].1,
+                Check::Below,
+            )
+            .src("Börzsönyi et al. 2012: θ falls as L/d grows"),
+        );
+    }
+    rep.notes.push(format!(
+        "Flowing layer: rods moving faster than 0.05 m/s relative to the drum's rigid rotation, at least one rod \
+         length from the end plates, over the window; θ is the angle between the director (projected on the shear \
+         plane) and their mean velocity.\n\n{table}"
+    ));
+    if by_aspect.len() > 1 {
+        rep.plot(
+            ctx,
+            "bulk_shear_alignment.png",
+            "Alignment angle θ (degrees) and 100 × S2 of the flowing layer against L/D, at 3 rad/s",
+            ("Rods in a rotating drum", "L/D", "θ (°), 100 S2"),
+            &[
+                series(
+                    "θ (degrees)",
+                    0,
+                    false,
+                    by_aspect.iter().map(|p| (p.0, p.1)).collect(),
+                ),
+                series(
+                    "100 × S2",
+                    1,
+                    false,
+                    by_aspect.iter().map(|p| (p.0, 100.0 * p.2)).collect(),
+                ),
+            ],
+        );
+    }
+    rep
+}
