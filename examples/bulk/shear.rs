@@ -200,6 +200,28 @@ fn layer_order(samples: &[Sample], omega: f64, half_slab: f64) -> Option<LayerOr
     })
 }
 
+/// The flowing layer's S2 and θ frame by frame (time, rods, S2, θ), as CSV.
+fn frame_series(samples: &[Sample], omega: f64, half_slab: f64) -> String {
+    let mut t = String::from("time_s,layer_rods,s2,theta_deg,mean_rod_angle_deg\n");
+    let mut start = 0;
+    while start < samples.len() {
+        let time = samples[start].time;
+        let end = samples[start..]
+            .iter()
+            .position(|s| s.time != time)
+            .map_or(samples.len(), |k| start + k);
+        if let Some(o) = layer_order(&samples[start..end], omega, half_slab) {
+            let _ = writeln!(
+                t,
+                "{time},{},{},{},{}",
+                o.count, o.s2, o.theta_deg, o.mean_rod_angle_deg
+            );
+        }
+        start = end;
+    }
+    t
+}
+
 /// Runs the drum variants; writes `results.csv`.
 pub fn run(root: &Path, work: &Path, results: &Path, quick: bool) -> Result<(), String> {
     let p = root.join("scenes/bulk_drum.json");
@@ -219,10 +241,16 @@ pub fn run(root: &Path, work: &Path, results: &Path, quick: bool) -> Result<(), 
         let s = scene(&base, &v)?;
         let rods = s["insert"][0]["count"].as_u64().unwrap_or(0);
         let out = run_variant(&work.join(v.id()), &s)?;
-        let samples = read_trajectory(&out.run_dir.join("trajectory.csv"), v.window_start)?;
+        let samples = read_trajectory(&out.run_dir.join("trajectory.csv"), 0.0)?;
         let rod_length = (v.aspect + 1.0) * DIAMETER;
-        let order =
-            layer_order(&samples, v.omega, 0.5 * length - rod_length).ok_or("no flowing layer")?;
+        let half_slab = 0.5 * length - rod_length;
+        // the series over the whole run, the order over the window (samples are in time order)
+        write(
+            &results.join(format!("series_{}.csv", v.id())),
+            &frame_series(&samples, v.omega, half_slab),
+        );
+        let first = samples.partition_point(|s| s.time < v.window_start - 1e-9);
+        let order = layer_order(&samples[first..], v.omega, half_slab).ok_or("no flowing layer")?;
         let bulk = second_half(&out.bulk, "bulk").cloned().unwrap_or_default();
         let _ = writeln!(
             t,

@@ -106,6 +106,36 @@ pub fn run(ctx: &Ctx) -> CaseReport {
          length from the end plates, over the window; θ is the angle between the director (projected on the shear \
          plane) and their mean velocity.\n\n{table}"
     ));
+    // the time series of the first run: the layer's order as the flow sets in and goes on
+    if !t.rows.is_empty() {
+        let (a, w) = (t.num(0, "aspect"), t.num(0, "omega_rad_s"));
+        let file = format!("validation/bulk_shear/series_ld{a}_omega{w}.csv");
+        match Table::read(&crate_root().join(&file)) {
+            Ok(s) => {
+                let col = |name: &str, scale: f64| -> Vec<(f64, f64)> {
+                    (0..s.rows.len())
+                        .map(|i| (s.num(i, "time_s"), scale * s.num(i, name)))
+                        .filter(|p| p.1.is_finite() && p.0 > 0.0)
+                        .collect()
+                };
+                rep.plot(
+                    ctx,
+                    "bulk_shear_series.png",
+                    &format!(
+                        "The flowing layer of the L/D = {a} drum at {w} rad/s, frame by frame: θ and 100 × S2 (the window starts at {} s)",
+                        num(t.num(0, "window_start_s"))
+                    ),
+                    ("Rods in a rotating drum: flowing layer", "time (s)", "θ (°), 100 S2"),
+                    &[
+                        series("θ (degrees)", 0, false, col("theta_deg", 1.0)),
+                        series("100 × S2", 1, false, col("s2", 100.0)),
+                        series("mean rod angle to the flow (degrees)", 2, true, col("mean_rod_angle_deg", 1.0)),
+                    ],
+                );
+            }
+            Err(e) => rep.errors.push(e),
+        }
+    }
     if by_aspect.len() > 1 {
         rep.plot(
             ctx,
