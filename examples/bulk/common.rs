@@ -46,7 +46,8 @@ pub fn set_step_fraction(scene: &mut Value, fraction: f64) -> Result<f64, String
 
 /// Runs `scene` in `dir` (writing `dir/scene.json`, the run in `dir/run`), unless `dir`
 /// already holds a finished run of the same scene. The wall time goes to `dir/wall_time_s`.
-pub fn run_variant(dir: &Path, scene: &Value) -> Result<Outcome, String> {
+/// `None`: not done, and a stop was requested ([`stop_requested`]), so not started.
+pub fn run_variant(dir: &Path, scene: &Value) -> Result<Option<Outcome>, String> {
     std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
     let text = serde_json::to_string_pretty(scene).expect("json");
     let scene_path = dir.join("scene.json");
@@ -58,6 +59,10 @@ pub fn run_variant(dir: &Path, scene: &Value) -> Result<Outcome, String> {
         .and_then(|t| serde_json::from_str::<Value>(&t).ok())
         .is_some_and(|old| &old == scene);
     if !(same && wall_path.exists() && run_dir.join("bulk_summary.json").exists()) {
+        if stop_requested() {
+            eprintln!("stop file found: not starting {}", dir.display());
+            return Ok(None);
+        }
         std::fs::write(&scene_path, &text).map_err(|e| e.to_string())?;
         let _ = std::fs::remove_file(&wall_path);
         let start = Instant::now();
@@ -87,12 +92,12 @@ pub fn run_variant(dir: &Path, scene: &Value) -> Result<Outcome, String> {
         .ok()
         .and_then(|t| t.trim().parse().ok())
         .unwrap_or(f64::NAN);
-    Ok(Outcome {
+    Ok(Some(Outcome {
         summary: read("summary.json")?,
         bulk: read("bulk_summary.json")?,
         run_dir,
         wall_s,
-    })
+    }))
 }
 
 /// A measurement's means over the second half of its samples, from `bulk_summary.json`.

@@ -6,7 +6,7 @@
 //! mass against time over a window of steady flow. The flow rates are then fitted to
 //! W = C (D_o - k d)^b with C, k and b free (k on a grid, C and b by least squares in logs).
 
-use super::common::{mean_sd, run_variant, second_half, set_step_fraction, stop_requested, write};
+use super::common::{mean_sd, run_variant, second_half, set_step_fraction, write};
 use serde_json::{json, Value};
 use std::fmt::Write as _;
 use std::path::Path;
@@ -187,25 +187,27 @@ pub fn run(
         )
         .map_err(|e| e.to_string())
     };
-    let tag = format!("n{}_w{}", s.count, s.width * 1e3);
-    let fill = run_variant(
+    let tag = format!("n{}_w{:.0}", s.count, s.width * 1e3);
+    let Some(fill) = run_variant(
         &work.join(format!("fill_{tag}")),
         &fill_scene(&load("bulk_hopper_fill.json")?, &s)?,
-    )?;
+    )?
+    else {
+        return Ok(());
+    };
     eprintln!("hopper fill {tag}: wall {:.0} s", fill.wall_s);
     let packing = fill.run_dir.join("packing.csv");
     let base = load("bulk_hopper.json")?;
     let mut rows = Vec::new();
     for &orifice in s.orifices {
-        if stop_requested() {
-            eprintln!("hopper: stop file found, not starting orifice {orifice}");
-            break;
-        }
         let scene = discharge_scene(&base, &s, &packing, orifice)?;
-        let out = run_variant(
-            &work.join(format!("orifice_{tag}_{}mm", orifice * 1e3)),
+        let Some(out) = run_variant(
+            &work.join(format!("orifice_{tag}_{:.1}mm", orifice * 1e3)),
             &scene,
-        )?;
+        )?
+        else {
+            continue;
+        };
         let series = sink_series(&out.run_dir)?;
         let end = series.last().map(|p| p.0).unwrap_or(0.0);
         let window: Vec<(f64, f64)> = series

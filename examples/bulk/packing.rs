@@ -6,7 +6,7 @@
 //! as it would be at the frictionless reference fraction plus 0.06 (so that a packing denser than
 //! the reference still has its surface above the core).
 
-use super::common::{last, mean_sd, run_variant, set_step_fraction, stop_requested, write};
+use super::common::{last, mean_sd, run_variant, set_step_fraction, write};
 use serde_json::{json, Value};
 use std::fmt::Write as _;
 use std::path::Path;
@@ -158,12 +158,47 @@ pub fn scene(base: &Value, v: &Variant) -> Result<Value, String> {
     Ok(s)
 }
 
+/// The mean |sin γ| over the pairs of rods with their centres in the core (γ the angle between
+/// their axes), from the run's `packing.csv`: what the random contact equation's excluded
+/// volume averages (π/4 for isotropic axes, 2/π for axes isotropic in a plane).
+fn mean_sin_gamma(packing: &Path, core: ([f64; 3], [f64; 3])) -> Result<f64, String> {
+    let text =
+        std::fs::read_to_string(packing).map_err(|e| format!("{}: {e}", packing.display()))?;
+    let inside = |c: &[f64]| (0..3).all(|k| c[k] >= core.0[k] && c[k] <= core.1[k]);
+    let axes: Vec<[f64; 3]> = text
+        .lines()
+        .skip(1)
+        .filter_map(|l| {
+            let c: Vec<f64> = l
+                .split(',')
+                .take(6)
+                .filter_map(|x| x.parse().ok())
+                .collect();
+            (c.len() == 6 && inside(&c)).then(|| {
+                let n = (c[3] * c[3] + c[4] * c[4] + c[5] * c[5]).sqrt();
+                [c[3] / n, c[4] / n, c[5] / n]
+            })
+        })
+        .collect();
+    let (mut sum, mut pairs) = (0.0, 0u64);
+    for i in 0..axes.len() {
+        for j in i + 1..axes.len() {
+            let (a, b) = (axes[i], axes[j]);
+            let dot = a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+            sum += (1.0 - dot * dot).max(0.0).sqrt();
+            pairs += 1;
+        }
+    }
+    Ok(sum / pairs.max(1) as f64)
+}
+
 /// One result row.
 pub struct Row {
     v: Variant,
     phi: f64,
     coordination: f64,
     s2: f64,
+    mean_sin_gamma: f64,
     rods_in_core: f64,
     kinetic_per_rod_mgd: f64,
     time_step: f64,
@@ -230,12 +265,10 @@ pub fn run(base_path: &Path, work: &Path, results: &Path, quick: bool) -> Result
     .map_err(|e| e.to_string())?;
     let mut rows = Vec::new();
     for v in variants(quick) {
-        if stop_requested() {
-            eprintln!("packing: stop file found, not starting {}", v.id());
-            break;
-        }
         let s = scene(&base, &v)?;
-        let out = run_variant(&work.join(v.id()), &s)?;
+        let Some(out) = run_variant(&work.join(v.id()), &s)? else {
+            continue;
+        };
         let end = last(&out.bulk, "core").ok_or("no core measurement")?;
         let f = |x: &Value, k: &str| x[k].as_f64().unwrap_or(f64::NAN);
         let mass = 2500.0 * rod_volume(v.aspect);
@@ -244,6 +277,7 @@ pub fn run(base_path: &Path, work: &Path, results: &Path, quick: bool) -> Result
             phi: f(end, "volume_fraction"),
             coordination: f(end, "coordination"),
             s2: f(end, "s2"),
+            mean_sin_gamma: mean_sin_gamma(&out.run_dir.join("packing.csv"), geometry(&v).core)?,
             rods_in_core: f(end, "rods"),
             kinetic_per_rod_mgd: f(end, "kinetic_energy")
                 / (f(end, "rods") * mass * 9.80665 * DIAMETER),
@@ -271,12 +305,12 @@ pub fn run(base_path: &Path, work: &Path, results: &Path, quick: bool) -> Result
 
 fn csv(rows: &[Row]) -> String {
     let mut t = String::from(
-        "aspect,seed,friction,modulus_factor,count,volume_fraction,coordination,s2,rods_in_core,kinetic_per_rod_mgd,time_step,steps,wall_s\n",
+        "aspect,seed,friction,modulus_factor,count,volume_fraction,coordination,s2,mean_sin_gamma,rods_in_core,kinetic_per_rod_mgd,time_step,steps,wall_s\n",
     );
     for r in rows {
         let _ = writeln!(
             t,
-            "{},{},{},{},{},{},{},{},{},{:e},{:e},{},{:.1}",
+            "{},{},{},{},{},{},{},{},{},{},{:e},{:e},{},{:.1}",
             r.v.aspect,
             r.v.seed,
             r.v.friction,
@@ -285,6 +319,7 @@ fn csv(rows: &[Row]) -> String {
             r.phi,
             r.coordination,
             r.s2,
+            r.mean_sin_gamma,
             r.rods_in_core,
             r.kinetic_per_rod_mgd,
             r.time_step,

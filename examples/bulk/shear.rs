@@ -9,7 +9,7 @@
 //! measure it. The rigidly turning bulk is measured by the scene's own `measure` entry, in the
 //! drum's azimuthal frame.
 
-use super::common::{run_variant, second_half, set_step_fraction, stop_requested, write};
+use super::common::{run_variant, second_half, set_step_fraction, write};
 use rapier3d_f64::math::Vector;
 use rapier3d_f64::na::{Matrix3, SymmetricEigen, Vector3};
 use serde_json::{json, Value};
@@ -234,13 +234,11 @@ pub fn run(root: &Path, work: &Path, results: &Path, quick: bool) -> Result<(), 
         .ok_or("base: drum length")?;
     let mut t = String::from("aspect,omega_rad_s,rods,window_start_s,window_end_s,layer_rod_frames,frames,layer_speed_m_s,flow_x,flow_z,s2,theta_deg,mean_rod_angle_deg,bulk_s2_azimuthal,bulk_mean_angle_azimuthal_deg,time_step,wall_s\n");
     for v in variants(quick) {
-        if stop_requested() {
-            eprintln!("shear: stop file found, not starting {}", v.id());
-            break;
-        }
         let s = scene(&base, &v)?;
         let rods = s["insert"][0]["count"].as_u64().unwrap_or(0);
-        let out = run_variant(&work.join(v.id()), &s)?;
+        let Some(out) = run_variant(&work.join(v.id()), &s)? else {
+            continue;
+        };
         let samples = read_trajectory(&out.run_dir.join("trajectory.csv"), 0.0)?;
         let rod_length = (v.aspect + 1.0) * DIAMETER;
         let half_slab = 0.5 * length - rod_length;

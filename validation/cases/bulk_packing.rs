@@ -16,18 +16,28 @@ pub const FRICTIONLESS_REFERENCE: [(f64, f64); 4] =
 /// Tolerance on the volume fraction at L/D <= 2 (issue 10).
 pub const PHI_TOLERANCE: f64 = 0.02;
 
-/// The random contact equation (Philipse 1996, Langmuir 12, 1127) for isotropic
-/// spherocylinders of diameter 1 and cylinder length `aspect`: φ = <C> V_p / V_ex, with the
-/// particle volume V_p = π/4 α + π/6 and the orientation-averaged excluded volume
-/// V_ex = 4π/3 + 2π α + (π/2) α² (Onsager, <sin γ> = π/4). For α ≫ 1 it is φ α = <C>/2.
-pub fn random_contact_fraction(aspect: f64, contacts: f64) -> f64 {
+/// The random contact equation (Philipse 1996, Langmuir 12, 1127) for spherocylinders of
+/// diameter 1 and cylinder length `aspect`: φ = <C> V_p / V_ex, with the particle volume
+/// V_p = π/4 α + π/6 and the orientation-averaged excluded volume
+/// V_ex = 4π/3 + 2π α + 2 α² <|sin γ|> (Onsager), γ the angle between two rods' axes:
+/// <|sin γ|> = π/4 for isotropic axes, where for α ≫ 1 it is φ α = <C>/2.
+pub fn random_contact_fraction(aspect: f64, contacts: f64, mean_sin_gamma: f64) -> f64 {
     let vp = PI / 4.0 * aspect + PI / 6.0;
-    let vex = 4.0 * PI / 3.0 + 2.0 * PI * aspect + PI / 2.0 * aspect * aspect;
+    let vex = 4.0 * PI / 3.0 + 2.0 * PI * aspect + 2.0 * aspect * aspect * mean_sin_gamma;
     contacts * vp / vex
 }
 
-/// One group of runs (same L/D, friction and modulus): (φ mean, φ sd, Z mean, runs).
-fn group(t: &Table, aspect: f64, friction: f64, factor: f64) -> Option<(f64, f64, f64, usize)> {
+/// <|sin γ|> of isotropic axes.
+pub const ISOTROPIC_SIN: f64 = PI / 4.0;
+
+/// One group of runs (same L/D, friction and modulus): (φ mean, φ sd, Z mean, runs,
+/// <|sin γ|> mean).
+fn group(
+    t: &Table,
+    aspect: f64,
+    friction: f64,
+    factor: f64,
+) -> Option<(f64, f64, f64, usize, f64)> {
     let idx: Vec<usize> = (0..t.rows.len())
         .filter(|&i| {
             t.num(i, "aspect") == aspect
@@ -40,8 +50,9 @@ fn group(t: &Table, aspect: f64, friction: f64, factor: f64) -> Option<(f64, f64
     }
     let phis: Vec<f64> = idx.iter().map(|&i| t.num(i, "volume_fraction")).collect();
     let zs: Vec<f64> = idx.iter().map(|&i| t.num(i, "coordination")).collect();
+    let sins: Vec<f64> = idx.iter().map(|&i| t.num(i, "mean_sin_gamma")).collect();
     let (m, sd) = mean_sd(&phis);
-    Some((m, sd, mean_sd(&zs).0, idx.len()))
+    Some((m, sd, mean_sd(&zs).0, idx.len(), mean_sd(&sins).0))
 }
 
 const ASPECTS: [f64; 6] = [0.0, 0.5, 1.0, 2.0, 4.0, 8.0];
@@ -61,28 +72,31 @@ pub fn run(ctx: &Ctx) -> CaseReport {
         }
     };
     let mut table = String::from(
-        "| L/D | μ | E factor | runs | φ core (mean ± sd) | Z (mean) | reference φ | random contact φ from Z |\n|---:|---:|---:|---:|---:|---:|---:|---:|\n",
+        "| L/D | μ | E factor | runs | φ core (mean ± sd) | Z (mean) | <\\|sin γ\\|> | reference φ | random contact φ from Z, measured <\\|sin γ\\|> | the same, isotropic |\n|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n",
     );
     let mut ours = Vec::new();
     let mut spread = Vec::new();
     let mut friction_curve = Vec::new();
     for (friction, factor) in [(0.0, 1.0), (0.0, 0.5), (0.0, 2.0), (0.5, 1.0)] {
         for aspect in ASPECTS {
-            let Some((m, sd, z, n)) = group(&t, aspect, friction, factor) else {
+            let Some((m, sd, z, n, sin)) = group(&t, aspect, friction, factor) else {
                 continue;
             };
             let reference = FRICTIONLESS_REFERENCE
                 .iter()
                 .find(|r| r.0 == aspect)
                 .map(|r| r.1);
-            let rce = random_contact_fraction(aspect, z);
+            let rce = random_contact_fraction(aspect, z, sin);
+            let rce_iso = random_contact_fraction(aspect, z, ISOTROPIC_SIN);
             table.push_str(&format!(
-                "| {aspect} | {friction} | {factor} | {n} | {} ± {} | {} | {} | {} |\n",
+                "| {aspect} | {friction} | {factor} | {n} | {} ± {} | {} | {} | {} | {} | {} |\n",
                 num(m),
                 num(sd),
                 num(z),
+                num(sin),
                 reference.map(num).unwrap_or_else(|| "-".into()),
-                num(rce)
+                num(rce),
+                num(rce_iso)
             ));
             if friction == 0.0 && factor == 1.0 {
                 ours.push((aspect, m));
@@ -101,18 +115,32 @@ pub fn run(ctx: &Ctx) -> CaseReport {
                 if aspect == 8.0 {
                     rep.push(
                         Row::new(
-                            format!("L/D = 8, μ = 0: φ against the random contact equation with our Z = {}", num(z)),
+                            format!(
+                                "L/D = 8, μ = 0: φ against the random contact equation, our Z = {} and <|sin γ|> = {}",
+                                num(z),
+                                num(sin)
+                            ),
                             m,
                             rce,
                             Check::Rel(0.10),
                         )
                         .src("φ = <C> V_p / V_ex (Philipse 1996), ±10% (issue 10)"),
                     );
+                    rep.push(
+                        Row::new(
+                            "L/D = 8, μ = 0: the same with isotropic axes (<|sin γ|> = π/4)",
+                            m,
+                            rce_iso,
+                            Check::Rel(0.10),
+                        )
+                        .src("Philipse 1996 as usually quoted")
+                        .info(),
+                    );
                 }
                 if aspect == 4.0 {
                     rep.push(
                         Row::new(
-                            "L/D = 4, μ = 0: φ against the random contact equation with our Z",
+                            "L/D = 4, μ = 0: φ against the random contact equation with our Z and <|sin γ|>",
                             m,
                             rce,
                             Check::Report,
@@ -123,7 +151,7 @@ pub fn run(ctx: &Ctx) -> CaseReport {
             }
             if friction == 0.5 && factor == 1.0 {
                 friction_curve.push((aspect, m));
-                if let Some((m0, _, _, _)) = group(&t, aspect, 0.0, 1.0) {
+                if let Some((m0, ..)) = group(&t, aspect, 0.0, 1.0) {
                     rep.push(
                         Row::new(
                             format!("L/D = {aspect}: φ at μ = 0.5 below φ at μ = 0"),
@@ -138,9 +166,9 @@ pub fn run(ctx: &Ctx) -> CaseReport {
         }
     }
     // the modulus: halving and doubling E at L/D = 2 against the seeds' spread
-    if let Some((m1, sd1, _, n1)) = group(&t, 2.0, 0.0, 1.0) {
+    if let Some((m1, sd1, _, n1, _)) = group(&t, 2.0, 0.0, 1.0) {
         for factor in [0.5, 2.0] {
-            if let Some((m, _, _, n)) = group(&t, 2.0, 0.0, factor) {
+            if let Some((m, _, _, n, _)) = group(&t, 2.0, 0.0, factor) {
                 rep.push(
                     Row::new(
                         format!("L/D = 2: |φ(E × {factor}) - φ(E)| ({n} and {n1} runs) within the seeds' spread"),
@@ -185,8 +213,8 @@ pub fn run(ctx: &Ctx) -> CaseReport {
     }
     let rce: Vec<(f64, f64)> = ASPECTS
         .iter()
-        .filter(|&&a| a >= 2.0)
-        .filter_map(|&a| group(&t, a, 0.0, 1.0).map(|g| (a, random_contact_fraction(a, g.2))))
+        .filter(|&&a| a >= 4.0)
+        .filter_map(|&a| group(&t, a, 0.0, 1.0).map(|g| (a, random_contact_fraction(a, g.2, g.4))))
         .collect();
     if rce.len() > 1 {
         lines.push(series("random contact equation with our Z", 3, true, rce));
