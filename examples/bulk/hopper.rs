@@ -49,7 +49,7 @@ pub fn size(quick: bool, full: bool) -> Size {
         Size {
             count: 10_000,
             width: 0.06,
-            orifices: &[0.012, 0.015, 0.018, 0.021, 0.024, 0.03],
+            orifices: &[0.015, 0.018, 0.021, 0.024, 0.027],
             seed: 1,
         }
     } else {
@@ -209,6 +209,11 @@ pub fn run(
             continue;
         };
         let series = sink_series(&out.run_dir)?;
+        // the discharged mass against time, kept beside the results
+        let sink_copy = results.join(format!("sink_{:.1}mm.csv", orifice * 1e3));
+        std::fs::create_dir_all(results).map_err(|e| e.to_string())?;
+        std::fs::copy(out.run_dir.join("sink_outlet.csv"), &sink_copy)
+            .map_err(|e| format!("{}: {e}", sink_copy.display()))?;
         let end = series.last().map(|p| p.0).unwrap_or(0.0);
         let window: Vec<(f64, f64)> = series
             .iter()

@@ -254,6 +254,11 @@ pub fn variants(quick: bool) -> Vec<Variant> {
             ..base
         }));
     }
+    // towards the hard limit
+    out.push(Variant {
+        modulus_factor: 4.0,
+        ..base
+    });
     out
 }
 
@@ -332,7 +337,7 @@ fn csv(rows: &[Row]) -> String {
 
 fn summarise(rows: &[Row]) {
     let mut t = String::new();
-    for (friction, factor) in [(0.0, 1.0), (0.0, 0.5), (0.0, 2.0), (0.5, 1.0)] {
+    for (friction, factor) in [(0.0, 1.0), (0.0, 0.5), (0.0, 2.0), (0.0, 4.0), (0.5, 1.0)] {
         for aspect in [0.0, 0.5, 1.0, 2.0, 4.0, 8.0] {
             let phis: Vec<f64> = rows
                 .iter()

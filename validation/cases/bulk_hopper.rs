@@ -101,11 +101,38 @@ pub fn run(ctx: &Ctx) -> CaseReport {
     ));
     let (k, b, c) = (f("k"), f("b"), f("C"));
     let d_rod = 2e-3;
-    let curve: Vec<(f64, f64)> = points
-        .iter()
-        .map(|p| p.0)
+    // the fitted law from k d (where it vanishes) to the largest orifice
+    let largest = points.iter().map(|p| p.0).fold(0.0, f64::max);
+    let smallest = (k * d_rod * 1e3).max(0.0);
+    let curve: Vec<(f64, f64)> = (0..=60)
+        .map(|i| smallest + (largest - smallest) * i as f64 / 60.0)
         .map(|dmm| (dmm, c * (dmm * 1e-3 - k * d_rod).max(0.0).powf(b)))
+        .filter(|p| p.1.is_finite())
         .collect();
+    // the discharged mass against time, one line an orifice
+    let mut lines = Vec::new();
+    for i in 0..t.rows.len() {
+        let d = t.num(i, "orifice_m") * 1e3;
+        let file = dir.join(format!("sink_{d:.1}mm.csv"));
+        match Table::read(&file) {
+            Ok(s) => lines.push(series(
+                &format!("D_o = {} mm", num(d)),
+                i,
+                false,
+                (0..s.rows.len())
+                    .map(|k| (s.num(k, "time"), 1e3 * s.num(k, "mass")))
+                    .collect(),
+            )),
+            Err(e) => rep.errors.push(e),
+        }
+    }
+    rep.plot(
+        ctx,
+        "bulk_hopper_mass.png",
+        "Mass discharged against time after the opening, one line an orifice (the rate is fitted from 0.1 s on)",
+        ("Silo discharge of rods, L/D = 2", "time (s)", "mass out (g)"),
+        &lines,
+    );
     rep.plot(
         ctx,
         "bulk_hopper_rate.png",

@@ -77,7 +77,7 @@ pub fn run(ctx: &Ctx) -> CaseReport {
     let mut ours = Vec::new();
     let mut spread = Vec::new();
     let mut friction_curve = Vec::new();
-    for (friction, factor) in [(0.0, 1.0), (0.0, 0.5), (0.0, 2.0), (0.5, 1.0)] {
+    for (friction, factor) in [(0.0, 1.0), (0.0, 0.5), (0.0, 2.0), (0.0, 4.0), (0.5, 1.0)] {
         for aspect in ASPECTS {
             let Some((m, sd, z, n, sin)) = group(&t, aspect, friction, factor) else {
                 continue;
@@ -179,6 +179,15 @@ pub fn run(ctx: &Ctx) -> CaseReport {
                     .src("issue 10: the reduced modulus must not move the result beyond its run-to-run spread"),
                 );
             }
+        }
+        if let Some((m, _, _, n, _)) = group(&t, 2.0, 0.0, 4.0) {
+            rep.push(
+                Row::report(
+                    format!("L/D = 2: φ(E × 4) - φ(E) ({n} run), towards the hard limit"),
+                    m - m1,
+                )
+                .src("softer contacts overlap more: φ falls as E grows"),
+            );
         }
     }
     let remarks: Vec<String> = t.remarks.clone();
