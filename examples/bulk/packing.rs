@@ -192,6 +192,44 @@ fn mean_sin_gamma(packing: &Path, core: ([f64; 3], [f64; 3])) -> Result<f64, Str
     Ok(sum / pairs.max(1) as f64)
 }
 
+/// The volume fraction in the core with its top brought down to L/2 + r + D below the bed's
+/// surface as it settled (the 99th percentile of the rods' centre heights plus r), where the
+/// scene's core (sized on a reference fraction) reaches higher: (fraction, top of that core).
+fn surface_core_fraction(packing: &Path, v: &Variant) -> Result<(f64, f64), String> {
+    use rapier_rods::app::measure::{volume_fraction, RodState};
+    use rapier_rods::app::region::Region;
+    use rapier_rods::contact::geometry::RodAxis;
+    let rods = rapier_rods::app::packing::read_packing(packing).map_err(|e| e.to_string())?;
+    let mut heights: Vec<f64> = rods.iter().map(|r| r.position.z).collect();
+    heights.sort_by(f64::total_cmp);
+    let surface = heights[(0.99 * (heights.len() - 1) as f64) as usize] + RADIUS;
+    let margin = 0.5 * v.aspect * DIAMETER + RADIUS + DIAMETER;
+    let core = geometry(v).core;
+    let top = core.1[2].min(surface - margin);
+    let states: Vec<RodState> = rods
+        .iter()
+        .enumerate()
+        .map(|(index, r)| RodState {
+            index,
+            axis: RodAxis {
+                center: r.position,
+                axis: r.axis,
+                half_length: 0.5 * r.length,
+                radius: r.radius,
+            },
+            mass: 0.0,
+            inertia: (0.0, 0.0),
+            linvel: r.velocity,
+            angvel: r.angular_velocity,
+        })
+        .collect();
+    let region = Region::Box {
+        min: core.0,
+        max: [core.1[0], core.1[1], top],
+    };
+    Ok((volume_fraction(&states, &region).0, top))
+}
+
 /// One result row.
 pub struct Row {
     v: Variant,
@@ -199,6 +237,8 @@ pub struct Row {
     coordination: f64,
     s2: f64,
     mean_sin_gamma: f64,
+    surface_core_phi: f64,
+    surface_core_top: f64,
     rods_in_core: f64,
     kinetic_per_rod_mgd: f64,
     time_step: f64,
@@ -277,12 +317,15 @@ pub fn run(base_path: &Path, work: &Path, results: &Path, quick: bool) -> Result
         let end = last(&out.bulk, "core").ok_or("no core measurement")?;
         let f = |x: &Value, k: &str| x[k].as_f64().unwrap_or(f64::NAN);
         let mass = 2500.0 * rod_volume(v.aspect);
+        let surface = surface_core_fraction(&out.run_dir.join("packing.csv"), &v)?;
         let row = Row {
             v,
             phi: f(end, "volume_fraction"),
             coordination: f(end, "coordination"),
             s2: f(end, "s2"),
             mean_sin_gamma: mean_sin_gamma(&out.run_dir.join("packing.csv"), geometry(&v).core)?,
+            surface_core_phi: surface.0,
+            surface_core_top: surface.1,
             rods_in_core: f(end, "rods"),
             kinetic_per_rod_mgd: f(end, "kinetic_energy")
                 / (f(end, "rods") * mass * 9.80665 * DIAMETER),
@@ -310,12 +353,12 @@ pub fn run(base_path: &Path, work: &Path, results: &Path, quick: bool) -> Result
 
 fn csv(rows: &[Row]) -> String {
     let mut t = String::from(
-        "aspect,seed,friction,modulus_factor,count,volume_fraction,coordination,s2,mean_sin_gamma,rods_in_core,kinetic_per_rod_mgd,time_step,steps,wall_s\n",
+        "aspect,seed,friction,modulus_factor,count,volume_fraction,coordination,s2,mean_sin_gamma,volume_fraction_below_surface,core_top_below_surface_m,rods_in_core,kinetic_per_rod_mgd,time_step,steps,wall_s\n",
     );
     for r in rows {
         let _ = writeln!(
             t,
-            "{},{},{},{},{},{},{},{},{},{},{:e},{:e},{},{:.1}",
+            "{},{},{},{},{},{},{},{},{},{},{},{},{:e},{:e},{},{:.1}",
             r.v.aspect,
             r.v.seed,
             r.v.friction,
@@ -325,6 +368,8 @@ fn csv(rows: &[Row]) -> String {
             r.coordination,
             r.s2,
             r.mean_sin_gamma,
+            r.surface_core_phi,
+            r.surface_core_top,
             r.rods_in_core,
             r.kinetic_per_rod_mgd,
             r.time_step,

@@ -40,8 +40,8 @@ impl Variant {
     }
 }
 
-/// The variants: L/D = 3 at 3 rad/s, then the shear-rate check at half the rate and
-/// L/D = 2 and 5 (Börzsönyi's θ falls with L/D) as time allows.
+/// The variants: L/D = 3 at 3 rad/s, then the shear-rate check at half the rate, then
+/// L/D = 5 and 2 (Börzsönyi's θ falls with L/D).
 pub fn variants(quick: bool) -> Vec<Variant> {
     let base = Variant {
         aspect: 3.0,
@@ -58,14 +58,9 @@ pub fn variants(quick: bool) -> Vec<Variant> {
     }
     vec![
         base,
+        Variant { omega: 1.5, ..base },
         Variant {
             aspect: 5.0,
-            ..base
-        },
-        Variant {
-            omega: 1.5,
-            window_start: 1.2,
-            duration: 2.4,
             ..base
         },
         Variant {
@@ -83,7 +78,10 @@ pub fn scene(base: &Value, v: &Variant) -> Result<Value, String> {
     let length = drum["length"].as_f64().ok_or("base: drum length")?;
     let rod_volume =
         std::f64::consts::PI * RADIUS * RADIUS * (v.aspect * DIAMETER + 4.0 / 3.0 * RADIUS);
-    let fill = 0.4 * 0.55 * std::f64::consts::PI * radius * radius * length;
+    // 40% of the drum at a bulk fraction of 0.55; 30% for L/D > 3, whose random insertion
+    // jams before 0.22 of the drum's volume
+    let filled = if v.aspect > 3.0 { 0.3 } else { 0.4 };
+    let fill = filled * 0.55 * std::f64::consts::PI * radius * radius * length;
     s["name"] = json!(format!("drum, L/D = {}, {} rad/s", v.aspect, v.omega));
     s["walls"][0]["motion"] = json!([{ "angular_velocity": [0, v.omega, 0] }]);
     let ins = &mut s["insert"][0];

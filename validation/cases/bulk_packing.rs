@@ -165,6 +165,26 @@ pub fn run(ctx: &Ctx) -> CaseReport {
             }
         }
     }
+    // the core's top against the bed's settled surface (the scene's core is sized in advance)
+    for aspect in [4.0, 8.0] {
+        let below: Vec<f64> = (0..t.rows.len())
+            .filter(|&i| {
+                t.num(i, "aspect") == aspect
+                    && t.num(i, "friction") == 0.0
+                    && t.num(i, "modulus_factor") == 1.0
+            })
+            .map(|i| t.num(i, "volume_fraction_below_surface"))
+            .collect();
+        if !below.is_empty() {
+            rep.push(
+                Row::report(
+                    format!("L/D = {aspect}, μ = 0: φ with the core's top L/2 + r + D below the settled surface"),
+                    mean_sd(&below).0,
+                )
+                .src("check of the core: the scene's core is sized on the reference fraction"),
+            );
+        }
+    }
     // the modulus: halving and doubling E at L/D = 2 against the seeds' spread
     if let Some((m1, sd1, _, n1, _)) = group(&t, 2.0, 0.0, 1.0) {
         for factor in [0.5, 2.0] {
