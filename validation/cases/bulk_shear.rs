@@ -100,6 +100,16 @@ pub fn run(ctx: &Ctx) -> CaseReport {
             )
             .src("Börzsönyi et al. 2012: θ falls as L/d grows"),
         );
+        rep.push(
+            Row::new(
+                format!("S2 at L/D = {} above S2 at L/D = {}", w[1].0, w[0].0),
+                w[1].2,
+                w[0].2,
+                Check::AtLeast,
+            )
+            .src("Börzsönyi et al. 2012: S2 grows with L/d (shown, not gating: see the README)")
+            .info(),
+        );
     }
     rep.notes.push(format!(
         "Flowing layer: rods moving faster than 0.05 m/s relative to the drum's rigid rotation, at least one rod \
