@@ -99,6 +99,41 @@ pub fn run(ctx: &Ctx) -> CaseReport {
         },
         fit
     ));
+    // the same fit on the rates of the runs' second half (0.2 s to the end), from the sink
+    // series: how much the window, and so the flows' transients, move the exponent
+    let late: Vec<(f64, f64)> = (0..t.rows.len())
+        .filter(|&i| t.text(i, "clogged") != "true")
+        .filter_map(|i| {
+            let d = t.num(i, "orifice_m");
+            let s = Table::read(&dir.join(format!("sink_{:.1}mm.csv", d * 1e3))).ok()?;
+            let pts: Vec<(f64, f64)> = (0..s.rows.len())
+                .map(|k| (s.num(k, "time"), s.num(k, "mass")))
+                .filter(|p| p.0 >= 0.2)
+                .collect();
+            (pts.len() > 2).then(|| (d, line(&pts).0))
+        })
+        .collect();
+    if late.len() >= 3 {
+        let (k_late, b_late) = free_fit(&late, 2e-3);
+        rep.push(
+            Row::new(
+                "b of the free fit on the rates after 0.2 s",
+                b_late,
+                EXPONENT.0,
+                Check::Abs(EXPONENT.1),
+            )
+            .src("the same law; a later window of the same runs")
+            .info(),
+        );
+        rep.push(Row::report("k of that fit (rod diameters)", k_late));
+        rep.notes.push(format!(
+            "Rates after 0.2 s (kg/s): {}.",
+            late.iter()
+                .map(|p| format!("{} mm: {}", num(p.0 * 1e3), num(p.1)))
+                .collect::<Vec<_>>()
+                .join(", ")
+        ));
+    }
     let (k, b, c) = (f("k"), f("b"), f("C"));
     let d_rod = 2e-3;
     // the fitted law from k d (where it vanishes) to the largest orifice
@@ -153,4 +188,35 @@ pub fn run(ctx: &Ctx) -> CaseReport {
         ],
     );
     rep
+}
+
+/// Least-squares slope and intercept of y against x.
+fn line(points: &[(f64, f64)]) -> (f64, f64) {
+    let n = points.len() as f64;
+    let mx = points.iter().map(|p| p.0).sum::<f64>() / n;
+    let my = points.iter().map(|p| p.1).sum::<f64>() / n;
+    let sxx: f64 = points.iter().map(|p| (p.0 - mx).powi(2)).sum();
+    let sxy: f64 = points.iter().map(|p| (p.0 - mx) * (p.1 - my)).sum();
+    (sxy / sxx, my - sxy / sxx * mx)
+}
+
+/// W = C (D_o - k d)^b with k on a grid of 0.01 d and C, b by least squares on the logs:
+/// (k, b) of the smallest residual.
+fn free_fit(points: &[(f64, f64)], d: f64) -> (f64, f64) {
+    let smallest = points.iter().map(|p| p.0).fold(f64::INFINITY, f64::min);
+    let mut best = (f64::NAN, f64::NAN, f64::INFINITY);
+    let mut k = 0.0;
+    while k * d < smallest - 0.05 * d {
+        let logs: Vec<(f64, f64)> = points
+            .iter()
+            .map(|p| ((p.0 - k * d).ln(), p.1.ln()))
+            .collect();
+        let (b, c) = line(&logs);
+        let sse: f64 = logs.iter().map(|p| (p.1 - c - b * p.0).powi(2)).sum();
+        if sse < best.2 {
+            best = (k, b, sse);
+        }
+        k += 0.01;
+    }
+    (best.0, best.1)
 }

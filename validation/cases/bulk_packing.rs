@@ -95,8 +95,13 @@ pub fn run(ctx: &Ctx) -> CaseReport {
                 num(z),
                 num(sin),
                 reference.map(num).unwrap_or_else(|| "-".into()),
-                num(rce),
-                num(rce_iso)
+                // the equation is for long rods: shown from L/D = 4 on
+                if aspect >= 4.0 { num(rce) } else { "-".into() },
+                if aspect >= 4.0 {
+                    num(rce_iso)
+                } else {
+                    "-".into()
+                }
             ));
             if friction == 0.0 && factor == 1.0 {
                 ours.push((aspect, m));
