@@ -250,3 +250,59 @@ fn a_rod_past_a_cuboid_edge_tips_off() {
         "tilt {tilt} vs {expected}"
     );
 }
+
+/// Two free, frictionless brass rods in zero gravity, one lying on the other skewed by `skew`
+/// (rad: 1e-3 is a line contact, larger skews blend into and become crossed cylinders), shifted along their axes so that the
+/// common stretch lies to one side of the axes' closest points, pressed 1 µm into each other:
+/// the angular velocity of each about its own axis after they spring apart, over its
+/// transverse angular velocity.
+fn axial_spin_after_a_skewed_contact(skew: f64) -> [f64; 2] {
+    let (mut w, _, brass, _) = world(0.0, 0.6);
+    w.set_gravity(Vector::ZERO).unwrap();
+    let below = w
+        .insert_rod(
+            RodBuilder::new(R, L, brass)
+                .axis(Vector::X)
+                .translation(Vector::new(0.4 * L, 0.0, 0.0)),
+        )
+        .unwrap();
+    let above = w
+        .insert_rod(
+            RodBuilder::new(R, L, brass)
+                .axis(Vector::new(skew.cos(), skew.sin(), 0.0))
+                .translation(Vector::new(0.0, 0.0, 2.0 * R - 1e-6)),
+        )
+        .unwrap();
+    w.use_auto_time_step().unwrap();
+    let mut touched = false;
+    for _ in 0..2_000_000 {
+        w.step();
+        if !w.contacts().is_empty() {
+            touched = true;
+        } else if touched {
+            break;
+        }
+    }
+    assert!(touched);
+    [below, above].map(|rod| {
+        let rb = w.rod_body(rod);
+        let axis = *rb.rotation() * Vector::Z;
+        let axial = rb.angvel().dot(axis);
+        let transverse = (rb.angvel() - axis * axial).length();
+        assert!(transverse > 0.0, "the contact turned the rod");
+        axial.abs() / transverse
+    })
+}
+
+#[test]
+fn a_frictionless_contact_does_not_spin_a_rod_about_its_axis() {
+    // A smooth surface of revolution takes a frictionless force only along its normal, which
+    // passes through its axis: no moment about the axis, whatever the contact's pattern.
+    for skew in [1e-3f64, 3e-3, 1e-2, 0.3] {
+        let ratios = axial_spin_after_a_skewed_contact(skew);
+        println!("skew {skew} rad: axial / transverse angular velocity {ratios:?}");
+        for r in ratios {
+            assert!(r < 1e-9, "skew {skew}: axial spin {r} of the transverse");
+        }
+    }
+}

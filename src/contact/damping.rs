@@ -10,10 +10,12 @@
 //! rebound of the dimensionless contact equation, integrated with RK4. Both ends are offered;
 //! each matches `e`.
 //!
-//! **Mass.** `m` in eqs 6 and 8 is the effective mass `m_i m_j / (m_i + m_j)` of the two bodies
-//! (the reduced mass of the two-body impact), the body's own mass against a wall or a fixed
-//! rod. This makes a head-on impact of two free bodies rebound at exactly `e`, as it does
-//! against a wall.
+//! **Mass.** `m` in eqs 6 and 8 is the effective mass of the contact: for a head-on impact of
+//! two free bodies the reduced mass `m_i m_j / (m_i + m_j)` (the body's own mass against a wall
+//! or a fixed rod), so that it rebounds at exactly `e`, as it does against a wall. Off-centre
+//! contacts take the mass the contact point presents along the normal, which includes the
+//! bodies' rotational inertia (see [`super::law`]): the functions here take that mass as an
+//! argument.
 
 use std::f64::consts::PI;
 

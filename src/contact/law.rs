@@ -190,6 +190,11 @@ pub struct ContactForces {
 struct Spots {
     /// Offset of each spot from the contact point (m).
     offset: [Vector; 4],
+    /// The direction of each spot's normal force: the contact's normal, or the line's own
+    /// at its Gauss points (two skewed rods).
+    normal: [Vector; 4],
+    /// Whether any spot has a normal of its own.
+    own_normals: bool,
     elastic: [f64; 4],
     /// `c` of eq 5 per unit `sqrt(m)` (linear), or `α sqrt(k) δ^(1/4)` of eq 8 (Hertz).
     damping_per_root_mass: [f64; 4],
@@ -224,7 +229,10 @@ fn line_elastic(law: LineLaw, line: &LinePart, e_star: f64) -> (f64, f64) {
 /// The loaded spots of a contact, their elastic forces and damping factors, with offsets
 /// from the force-weighted contact point (returned).
 fn spots(contact: &Contact, law: LineLaw, pair: &PairConstants) -> (Spots, Vector) {
-    let mut s = Spots::default();
+    let mut s = Spots {
+        normal: [contact.normal; 4],
+        ..Spots::default()
+    };
     let mut points = [Vector::ZERO; 4];
     let e_star = pair.e_star;
     if let Some(line) = &contact.line {
@@ -244,9 +252,15 @@ fn spots(contact: &Contact, law: LineLaw, pair: &PairConstants) -> (Spots, Vecto
             // each Gauss point: half the force and half the spring, and its share of the mass:
             // c_i = 2 ζ sqrt(m_i k/2), with m_i = m F_i/F applied by the caller
             let c = pair.damping_ratio * (2.0 * k).sqrt();
-            for sign in [-1.0, 1.0] {
+            for (gauss, sign) in [-1.0, 1.0].into_iter().enumerate() {
                 let i = s.count;
-                points[i] = line.center + offset * sign;
+                match line.spots {
+                    Some(spots) => {
+                        (points[i], s.normal[i]) = spots[gauss];
+                        s.own_normals = true;
+                    }
+                    None => points[i] = line.center + offset * sign,
+                }
                 s.elastic[i] = 0.5 * elastic;
                 s.tangent[i] = 0.5 * k;
                 s.damping_per_root_mass[i] = c;
@@ -264,6 +278,10 @@ fn spots(contact: &Contact, law: LineLaw, pair: &PairConstants) -> (Spots, Vecto
         let elastic = k * p.overlap * root;
         let i = s.count;
         points[i] = p.point;
+        if let Some(normal) = p.normal {
+            s.normal[i] = normal;
+            s.own_normals = true;
+        }
         s.elastic[i] = elastic;
         s.tangent[i] = 1.5 * k * root;
         s.damping_per_root_mass[i] = pair.alpha * k.sqrt() * root.sqrt();
@@ -318,12 +336,13 @@ pub fn contact_forces(
     let approach_now = -v_now.dot(n);
     let root_mass_per_total = (normal_mass / total).sqrt();
     let (mut normal_force, mut normal_dissipation, mut normal_stiffness) = (0.0, 0.0, 0.0);
-    let mut moment = Vector::ZERO;
+    let (mut moment, mut spot_forces) = (Vector::ZERO, Vector::ZERO);
     for i in 0..spots.count {
         let (elastic, overlap, d) = (spots.elastic[i], spots.overlap[i], spots.offset[i]);
+        let spot_normal = spots.normal[i];
         // the spot's share of the contact point's mass, m × F_i/F, under the square root
         let c = spots.damping_per_root_mass[i] * root_mass_per_total * elastic.sqrt();
-        let rate = approach_now - w_now.cross(d).dot(n);
+        let rate = -v_now.dot(spot_normal) - w_now.cross(d).dot(spot_normal);
         let mut damping = c * rate;
         // Onset correction. The dashpot force rises steeply when the contact begins, inside a
         // step (it jumps to c δ̇ for eq 5, and grows as δ^(1/4) for eq 8). The force at t_n
@@ -340,7 +359,8 @@ pub fn contact_forces(
         normal_force += force;
         normal_dissipation += (force - elastic) * rate;
         normal_stiffness += spots.tangent[i];
-        moment += d.cross(n) * force;
+        moment += d.cross(spot_normal) * force;
+        spot_forces += spot_normal * force;
     }
 
     let slip_velocity = v - n * v.dot(n);
@@ -419,7 +439,13 @@ pub fn contact_forces(
 
     // the normal forces act at the spots (their moment about the contact point), the
     // tangential force at the contact point
-    let force = n * normal_force + tangential.force;
+    // (on one normal, the sum along it: the same bits as the spots' sum, cheaper)
+    let normal_part = if spots.own_normals {
+        spot_forces
+    } else {
+        n * normal_force
+    };
+    let force = normal_part + tangential.force;
     let torque1 = r1.cross(force) + moment + rolling_torque;
     let torque2 = -(r2.cross(force) + moment + rolling_torque);
     Some(ContactForces {

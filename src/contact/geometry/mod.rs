@@ -51,6 +51,10 @@ pub struct PointPart {
     pub stiffness_per_modulus: f64,
     /// Share of the contact this part carries, in (0, 1].
     pub weight: f64,
+    /// The direction of this part's force where it differs from the contact's normal (unit):
+    /// two rods whose line part shares the load, the closest points' normal, along which the
+    /// point part acts through both axes. `None`: the contact's normal.
+    pub normal: Option<Vector>,
 }
 
 /// The linear part of a contact: a straight stretch loaded by a penetration profile.
@@ -73,6 +77,12 @@ pub struct LinePart {
     pub spring_per_length: Option<f64>,
     /// Share of the contact this part carries, in (0, 1].
     pub weight: f64,
+    /// The two Gauss points' own points and normals (m, unit), where they differ from
+    /// `center ± offset` and the contact's normal: two skewed rods, whose separation turns
+    /// along the stretch. Each point lies on the line joining the two axes at its station
+    /// and its force acts along that line, so that no frictionless force has a moment about
+    /// either rod's axis. `None` on walls.
+    pub spots: Option<[(Vector, Vector); 2]>,
 }
 
 /// A contact of body 1 (a rod) on body 2 (a rod or a wall feature): what touches, how deep,
@@ -98,9 +108,16 @@ impl Contact {
         if let Some(line) = &mut self.line {
             line.center = pose.transform_point(line.center);
             line.direction = pose.rotation * line.direction;
+            if let Some(spots) = &mut line.spots {
+                for (point, normal) in spots.iter_mut() {
+                    *point = pose.transform_point(*point);
+                    *normal = pose.rotation * *normal;
+                }
+            }
         }
         for p in self.points.iter_mut().flatten() {
             p.point = pose.transform_point(p.point);
+            p.normal = p.normal.map(|n| pose.rotation * n);
         }
         self
     }

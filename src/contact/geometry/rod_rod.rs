@@ -149,6 +149,7 @@ pub fn rod_rod_contact(
     // The parallel regime: the line law where the loaded stretch is a line, else the point law
     // of a short parallel overlap (eq 11, giving way to eq 10 as an axial gap opens).
     let mut line = None;
+    let mut line_normal = normal;
     let mut short = Weights::default();
     if parallel > 0.0 {
         let (lo, hi) = axis_overlap(a, b);
@@ -164,6 +165,7 @@ pub fn rod_rod_contact(
                         weight: parallel * validity,
                         ..part.0
                     });
+                    line_normal = part.2;
                 }
             }
         }
@@ -184,6 +186,12 @@ pub fn rod_rod_contact(
 
     let weights = crossed.merged(&short);
     let line_weight = line.map_or(0.0, |l| l.weight);
+    // The contact's one normal: the line's where the line carries it all, blended with the
+    // closest points' by the weights where point laws share the load (the two agree on
+    // parallel axes and differ by the skew times the centroid's distance from the closest
+    // points over the axes' separation).
+    let closest_normal = normal;
+    let normal = (normal * (1.0 - line_weight) + line_normal * line_weight).normalize();
     let pattern = if line_weight >= weights.largest_weight() {
         ContactPattern::ParallelCylinders
     } else {
@@ -196,6 +204,7 @@ pub fn rod_rod_contact(
                 overlap,
                 stiffness_per_modulus: weights.stiffness / weights.total,
                 weight: weights.total,
+                normal: (line_weight > 0.0).then_some(closest_normal),
             }),
             None,
         ]
@@ -230,6 +239,7 @@ fn point_contact(
                 overlap,
                 stiffness_per_modulus,
                 weight: 1.0,
+                normal: None,
             }),
             None,
         ],
@@ -296,7 +306,7 @@ fn line_part(
     s: f64,
     normal: rapier3d_f64::math::Vector,
     reduced: f64,
-) -> Option<(LinePart, f64)> {
+) -> Option<(LinePart, f64, rapier3d_f64::math::Vector)> {
     let reach = a.radius + b.radius;
     let depth = |x: f64| {
         let p = a.point(x);
@@ -309,9 +319,30 @@ fn line_part(
     let samples = [(lo, depth(lo)), (mid, depth(mid)), (hi, depth(hi))];
     let profile = line_profile_3(samples[0], samples[1], samples[2])?;
     let peak = samples.iter().fold(0.0f64, |m, x| m.max(x.1));
-    // The line's points lie midway through the overlap, on B's surface side of the normal.
-    let on_axis = a.point(lo + profile.centroid);
-    let center = on_axis - normal * (a.radius - 0.5 * (profile.integral / profile.loaded_length));
+    // The line acts along the separation of the two axes, not along the closest points'
+    // normal: on skewed axes the two differ away from the closest points, and a force along
+    // the closest points' normal applied along the stretch has a moment about B's axis, which
+    // no frictionless force on a smooth cylinder has (it spins a rod up about its own axis).
+    // The line's centre and each Gauss point lie midway through the overlap on the line that
+    // joins the two axes at their station, and act along it.
+    let mean = profile.integral / profile.loaded_length;
+    let across = |x: f64| {
+        let on_a = a.point(x);
+        let t = (on_a - b.center)
+            .dot(b.axis)
+            .clamp(-b.half_length, b.half_length);
+        let separation = on_a - b.point(t);
+        let n = if separation.length() > 0.0 {
+            separation.normalize()
+        } else {
+            normal
+        };
+        (on_a - n * (a.radius - 0.5 * mean), n)
+    };
+    let centroid = lo + profile.centroid;
+    let (center, line_normal) = across(centroid);
+    let gauss = profile.loaded_length / (2.0 * 3f64.sqrt());
+    let spots = Some([across(centroid - gauss), across(centroid + gauss)]);
     Some((
         LinePart {
             center,
@@ -321,8 +352,10 @@ fn line_part(
             profile,
             spring_per_length: None,
             weight: 1.0,
+            spots,
         },
         peak,
+        line_normal,
     ))
 }
 

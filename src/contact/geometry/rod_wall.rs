@@ -82,6 +82,7 @@ pub fn rod_face_contact(rod: &RodAxis, face: &Face) -> Option<Contact> {
             profile,
             spring_per_length: None,
             weight: 1.0,
+            spots: None,
         }
     });
     let k9 = cap_wall_stiffness(r, 1.0);
@@ -117,6 +118,7 @@ pub fn rod_face_contact(rod: &RodAxis, face: &Face) -> Option<Contact> {
                 overlap: depth,
                 stiffness_per_modulus: k9,
                 weight,
+                normal: None,
             });
         }
     }
@@ -206,6 +208,7 @@ pub fn rod_edge_contact(rod: &RodAxis, edge: &Edge, line_half_width: f64) -> Opt
                     profile,
                     spring_per_length: None,
                     weight,
+                    spots: None,
                 }
             })
         });
@@ -217,6 +220,7 @@ pub fn rod_edge_contact(rod: &RodAxis, edge: &Edge, line_half_width: f64) -> Opt
             overlap,
             stiffness_per_modulus: cap_wall_stiffness(rod.radius, 1.0),
             weight: point_weight,
+            normal: None,
         }),
         None,
     ];
@@ -256,6 +260,7 @@ pub fn rod_vertex_contact(rod: &RodAxis, vertex: &Vertex) -> Option<Contact> {
                 overlap,
                 stiffness_per_modulus: cap_wall_stiffness(rod.radius, 1.0),
                 weight: 1.0,
+                normal: None,
             }),
             None,
         ],
