@@ -106,3 +106,8 @@ pub mod prelude {
     };
     pub use rapier3d_f64::prelude::*;
 }
+
+/// The README's Rust snippets, run as doc-tests so that they work as pasted.
+#[cfg(doctest)]
+#[doc = include_str!("../README.md")]
+pub struct ReadmeDoctests;
