@@ -119,6 +119,20 @@ fn a_common_stretch_of_two_radii_is_continuous() {
     }
 }
 
+/// Steps `w` until its bodies have touched and come apart again.
+fn step_through_one_contact(w: &mut RodWorld) {
+    let mut touched = false;
+    for _ in 0..2_000_000 {
+        w.step();
+        if !w.contacts().is_empty() {
+            touched = true;
+        } else if touched {
+            return;
+        }
+    }
+    assert!(touched, "the bodies never touched");
+}
+
 /// A brass rod tilted by `tilt` (rad) from the floor lands on its lower cap at 0.5 m/s, μ = 0:
 /// the normal velocity of the contact point after the impact over the one before.
 fn cap_landing_rebound(tilt: f64, e: f64) -> f64 {
@@ -143,16 +157,7 @@ fn cap_landing_rebound(tilt: f64, e: f64) -> f64 {
         (rb.linvel() + rb.angvel().cross(tip - rb.translation())).z
     };
     let before = tip_velocity(&w);
-    let mut touched = false;
-    for _ in 0..2_000_000 {
-        w.step();
-        if !w.contacts().is_empty() {
-            touched = true;
-        } else if touched {
-            break;
-        }
-    }
-    assert!(touched);
+    step_through_one_contact(&mut w);
     tip_velocity(&w) / -before
 }
 
@@ -274,16 +279,7 @@ fn axial_spin_after_a_skewed_contact(skew: f64) -> [f64; 2] {
         )
         .unwrap();
     w.use_auto_time_step().unwrap();
-    let mut touched = false;
-    for _ in 0..2_000_000 {
-        w.step();
-        if !w.contacts().is_empty() {
-            touched = true;
-        } else if touched {
-            break;
-        }
-    }
-    assert!(touched);
+    step_through_one_contact(&mut w);
     [below, above].map(|rod| {
         let rb = w.rod_body(rod);
         let axis = *rb.rotation() * Vector::Z;
