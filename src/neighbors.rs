@@ -84,6 +84,9 @@ pub struct RodsView<'a> {
     pub movable: &'a [bool],
     /// Whether each rod is in the scene (removed rods keep their index).
     pub present: &'a [bool],
+    /// Each rod's axis end points `[point(-h), point(h)]` (m), computed once a step with the
+    /// axes (the rebuild test and the rods' proxies both read them).
+    pub ends: &'a [[Vector; 2]],
 }
 
 /// The neighbour list (see the module doc).
@@ -230,15 +233,13 @@ impl NeighborList {
         }
         let half = 0.5 * self.skin;
         let mut largest_sq = 0.0f64;
-        for ((axis, ends), present) in rods.axes.iter().zip(&self.built_ends).zip(rods.present) {
+        for ((now, built), present) in rods.ends.iter().zip(&self.built_ends).zip(rods.present) {
             if !present {
                 continue;
             }
-            let a = axis.point(-axis.half_length);
-            let b = axis.point(axis.half_length);
             largest_sq = largest_sq
-                .max((a - ends[0]).length_squared())
-                .max((b - ends[1]).length_squared());
+                .max((now[0] - built[0]).length_squared())
+                .max((now[1] - built[1]).length_squared());
         }
         if largest_sq > half * half {
             return true;
@@ -305,11 +306,7 @@ impl NeighborList {
             |p| &mut p.state,
         );
         self.built_ends.clear();
-        self.built_ends.extend(
-            rods.axes
-                .iter()
-                .map(|a| [a.point(-a.half_length), a.point(a.half_length)]),
-        );
+        self.built_ends.extend_from_slice(rods.ends);
         self.stale = false;
         self.builds += 1;
     }

@@ -38,6 +38,9 @@ pub(crate) struct ContactStage {
     /// Each rod's velocities as this call read them (with its pose, in one pass over the
     /// bodies); they become `previous_velocity` at the end of the call.
     velocity_now: Vec<(Vector, Vector)>,
+    /// Each rod's axis end points as this call read them (m): for the list's rebuild test and
+    /// the proxies' sync.
+    ends: Vec<[Vector; 2]>,
     accumulated: Vec<(Vector, Vector)>,
     had_force: Vec<bool>,
     movable: Vec<bool>,
@@ -65,6 +68,8 @@ pub(crate) struct ContactStage {
 impl ContactStage {
     /// Makes room for one more rod.
     pub fn add_rod(&mut self, axis: RodAxis, velocity: (Vector, Vector)) {
+        self.ends
+            .push([axis.point(-axis.half_length), axis.point(axis.half_length)]);
         self.axes.push(axis);
         self.previous_velocity.push(velocity);
         self.velocity_now.push(velocity);
@@ -127,9 +132,6 @@ impl ContactStage {
             self.wall_springs.clear();
             self.wall_springs.resize(cells, f64::NAN);
         }
-        for acc in &mut self.accumulated {
-            *acc = (Vector::ZERO, Vector::ZERO);
-        }
         self.read_rods(ctx.rods, bodies);
         self.read_walls(&mut *ctx.walls, colliders);
         if self.list.skin() != skin {
@@ -143,6 +145,7 @@ impl ContactStage {
                     axes: &self.axes,
                     movable: &self.movable,
                     present: &self.present,
+                    ends: &self.ends,
                 };
                 self.list.rebuild_from(
                     &rods,
@@ -172,11 +175,8 @@ impl ContactStage {
                     reach,
                 );
             }
-            let ends = self
-                .axes
-                .iter()
-                .map(|a| [a.point(-a.half_length), a.point(a.half_length)]);
-            self.proxies.sync(ctx.rods, ends, bodies, colliders, half);
+            self.proxies
+                .sync(ctx.rods, &self.ends, bodies, colliders, half);
         }
         self.rod_contacts(&ctx, bodies);
         self.wall_contacts(&ctx, bodies);
@@ -191,6 +191,7 @@ impl ContactStage {
                     let axis = &mut self.axes[i];
                     axis.center = pose.translation;
                     axis.axis = pose.rotation * Vector::Z;
+                    self.ends[i] = [axis.point(-axis.half_length), axis.point(axis.half_length)];
                     self.velocity_now[i] = (rb.linvel(), rb.angvel());
                     self.movable[i] = rb.is_dynamic();
                     self.present[i] = true;
@@ -238,6 +239,7 @@ impl ContactStage {
             axes: &self.axes,
             movable: &self.movable,
             present: &self.present,
+            ends: &self.ends,
         };
         let moved = self.wall_moved.iter().copied().fold(0.0, f64::max);
         if self.list.needs_rebuild(&rods, moved) {
@@ -472,12 +474,15 @@ impl ContactStage {
         }
     }
 
+    /// Writes the accumulated forces into the bodies and clears the accumulators for the next
+    /// call (here, in the pass that reads them, rather than in a pass of its own: every call
+    /// of `run` ends here, so they are zero when the next one starts accumulating).
     fn write_forces(&mut self, rods: &[RodEntry], bodies: &mut RigidBodySet) {
         // the velocities read with the poses (apply_forces changes none)
         std::mem::swap(&mut self.previous_velocity, &mut self.velocity_now);
         for (rod, (acc, had)) in rods
             .iter()
-            .zip(self.accumulated.iter().zip(self.had_force.iter_mut()))
+            .zip(self.accumulated.iter_mut().zip(self.had_force.iter_mut()))
         {
             let has = acc.0 != Vector::ZERO || acc.1 != Vector::ZERO;
             if !has && !*had {
@@ -490,6 +495,7 @@ impl ContactStage {
                 rb.add_force(acc.0, false);
                 rb.add_torque(acc.1, false);
             }
+            *acc = (Vector::ZERO, Vector::ZERO);
         }
     }
 }

@@ -71,13 +71,13 @@ impl Proxies {
     pub fn sync(
         &mut self,
         rods: &[RodEntry],
-        ends: impl Iterator<Item = [Vector; 2]>,
+        ends: &[[Vector; 2]],
         bodies: &RigidBodySet,
         colliders: &mut ColliderSet,
         tolerance: f64,
     ) {
         let limit = tolerance * tolerance;
-        for (i, now) in ends.enumerate() {
+        for (i, &now) in ends.iter().enumerate() {
             if self.attached[i] {
                 continue;
             }
