@@ -228,19 +228,30 @@ impl NeighborList {
     /// Whether the displacement bound requires a rebuild now, given how far (m) the wall that
     /// moved most has moved since the last build.
     pub fn needs_rebuild(&self, rods: &RodsView, wall_moved: f64) -> bool {
-        if self.stale || self.built_ends.len() != rods.axes.len() {
+        let Some(built) = self.built_ends(rods.ends.len()) else {
             return true;
-        }
-        let half = 0.5 * self.skin;
+        };
         let mut largest_sq = 0.0f64;
-        for ((now, built), present) in rods.ends.iter().zip(&self.built_ends).zip(rods.present) {
-            if !present {
-                continue;
+        for ((now, built), present) in rods.ends.iter().zip(built).zip(rods.present) {
+            if *present {
+                largest_sq = largest_sq.max(end_displacement_sq(now, built));
             }
-            largest_sq = largest_sq
-                .max((now[0] - built[0]).length_squared())
-                .max((now[1] - built[1]).length_squared());
         }
+        self.needs_rebuild_after(largest_sq, wall_moved)
+    }
+
+    /// The rods' axis end points at the last build, if the list is built and for `rods` rods
+    /// (else it must be rebuilt whatever the rods did).
+    pub fn built_ends(&self, rods: usize) -> Option<&[[Vector; 2]]> {
+        (!self.stale && self.built_ends.len() == rods).then_some(self.built_ends.as_slice())
+    }
+
+    /// The rebuild condition of the module doc, given the largest squared displacement of a
+    /// present rod's axis end since the last build (`largest_sq`, m², see
+    /// [`end_displacement_sq`]) and how far the wall that moved most has moved (m); the list
+    /// must also be built ([`NeighborList::built_ends`]).
+    pub fn needs_rebuild_after(&self, largest_sq: f64, wall_moved: f64) -> bool {
+        let half = 0.5 * self.skin;
         if largest_sq > half * half {
             return true;
         }
@@ -452,4 +463,13 @@ fn carry_states<P, K: Ord>(
             *state(pair) = *state(&mut previous);
         }
     }
+}
+
+/// The larger squared displacement (m²) of a rod's two axis end points, `now` against
+/// `built`: a bound on every point of the axis (see the module doc).
+#[inline]
+pub fn end_displacement_sq(now: &[Vector; 2], built: &[Vector; 2]) -> f64 {
+    (now[0] - built[0])
+        .length_squared()
+        .max((now[1] - built[1]).length_squared())
 }

@@ -8,7 +8,9 @@ use crate::contact::stiffness::line_fit_half_width;
 use crate::contact::{
     contact_forces, ContactState, Kinematics, LawSettings, PairConstants, RollingAxis,
 };
-use crate::neighbors::{ListedWall, NeighborList, RodPair, RodsView, WallPair};
+use crate::neighbors::{
+    end_displacement_sq, ListedWall, NeighborList, RodPair, RodsView, WallPair,
+};
 use crate::registry::{EntityKind, Registry};
 use rapier3d_f64::dynamics::{RigidBody, RigidBodySet};
 use rapier3d_f64::geometry::{ColliderSet, NarrowPhase};
@@ -41,6 +43,9 @@ pub(crate) struct ContactStage {
     /// Each rod's axis end points as this call read them (m): for the list's rebuild test and
     /// the proxies' sync.
     ends: Vec<[Vector; 2]>,
+    /// The largest squared displacement of a present rod's axis end since the list's last
+    /// build (m²), measured by `read_rods`; infinite when the list must be rebuilt anyway.
+    largest_end_displacement_sq: f64,
     accumulated: Vec<(Vector, Vector)>,
     had_force: Vec<bool>,
     movable: Vec<bool>,
@@ -183,7 +188,16 @@ impl ContactStage {
         self.write_forces(ctx.rods, bodies);
     }
 
+    /// Reads every rod's pose and velocities, and measures on the way the largest squared
+    /// displacement of an axis end since the list's last build (infinite if the list must be
+    /// rebuilt anyway), so that the rebuild test needs no pass of its own.
     fn read_rods(&mut self, rods: &[RodEntry], bodies: &RigidBodySet) {
+        let built = self.list.built_ends(rods.len());
+        let mut largest_sq = if built.is_some() {
+            0.0f64
+        } else {
+            f64::INFINITY
+        };
         for (i, rod) in rods.iter().enumerate() {
             match bodies.get(rod.handle.body) {
                 Some(rb) => {
@@ -191,7 +205,11 @@ impl ContactStage {
                     let axis = &mut self.axes[i];
                     axis.center = pose.translation;
                     axis.axis = pose.rotation * Vector::Z;
-                    self.ends[i] = [axis.point(-axis.half_length), axis.point(axis.half_length)];
+                    let ends = [axis.point(-axis.half_length), axis.point(axis.half_length)];
+                    if let Some(built) = built {
+                        largest_sq = largest_sq.max(end_displacement_sq(&ends, &built[i]));
+                    }
+                    self.ends[i] = ends;
                     self.velocity_now[i] = (rb.linvel(), rb.angvel());
                     self.movable[i] = rb.is_dynamic();
                     self.present[i] = true;
@@ -202,6 +220,7 @@ impl ContactStage {
                 }
             }
         }
+        self.largest_end_displacement_sq = largest_sq;
     }
 
     fn read_walls(&mut self, walls: &mut [WallEntry], colliders: &ColliderSet) {
@@ -242,7 +261,10 @@ impl ContactStage {
             ends: &self.ends,
         };
         let moved = self.wall_moved.iter().copied().fold(0.0, f64::max);
-        if self.list.needs_rebuild(&rods, moved) {
+        if self
+            .list
+            .needs_rebuild_after(self.largest_end_displacement_sq, moved)
+        {
             self.list.rebuild(&rods, walls, &self.wall_poses);
             true
         } else {
