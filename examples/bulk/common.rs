@@ -58,9 +58,13 @@ pub fn run_variant(dir: &Path, scene: &Value) -> Result<Option<Outcome>, String>
         .ok()
         .and_then(|t| serde_json::from_str::<Value>(&t).ok())
         .is_some_and(|old| &old == scene);
+    let mine = in_my_shard();
     if !(same && wall_path.exists() && run_dir.join("bulk_summary.json").exists()) {
         if stop_requested() {
             eprintln!("stop file found: not starting {}", dir.display());
+            return Ok(None);
+        }
+        if !mine {
             return Ok(None);
         }
         std::fs::write(&scene_path, &text).map_err(|e| e.to_string())?;
@@ -136,6 +140,31 @@ pub fn write(path: &Path, text: &str) {
         std::fs::create_dir_all(d).expect("results folder");
     }
     std::fs::write(path, text).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+}
+
+/// Whether this process may start the variant of the current call of [`run_variant`]:
+/// `BULK_SHARD=k/n` lets it start only the calls k, k + n, k + 2n, ... (0-based, in the case's
+/// order), so that n processes on one work folder share a case's variants, each collecting
+/// only what is finished (a last run without the variable collects them all). Not for the
+/// silo, whose discharges start from its fill. Unset: every variant.
+fn in_my_shard() -> bool {
+    use std::sync::atomic::{AtomicUsize, Ordering};
+    static CALLS: AtomicUsize = AtomicUsize::new(0);
+    let call = CALLS.fetch_add(1, Ordering::Relaxed);
+    let Ok(shard) = std::env::var("BULK_SHARD") else {
+        return true;
+    };
+    let parsed = shard
+        .split_once('/')
+        .and_then(|(k, n)| Some((k.parse::<usize>().ok()?, n.parse::<usize>().ok()?)))
+        .filter(|&(k, n)| n > 0 && k < n);
+    match parsed {
+        Some((k, n)) => call % n == k,
+        None => {
+            eprintln!("error: BULK_SHARD={shard:?}: expected k/n with 0 <= k < n");
+            std::process::exit(2)
+        }
+    }
 }
 
 /// Whether the file named by `BULK_STOP_FILE` exists: then a case starts no new variant (it
