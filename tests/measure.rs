@@ -712,3 +712,13 @@ fn a_plane_counter_counts_net_crossings_with_their_mass() {
     assert!((counter.mass - m).abs() < 1e-15);
     assert_eq!(counter.sample(0.003).count, 1.0);
 }
+
+#[test]
+fn mean_and_sample_standard_deviation() {
+    use rapier_rods::app::measure::mean_sd;
+    // the textbook set: mean 5, sum of squared deviations 32, sample sd sqrt(32/7)
+    let (m, sd) = mean_sd(&[2.0, 4.0, 4.0, 4.0, 5.0, 5.0, 7.0, 9.0]);
+    assert_eq!(m, 5.0);
+    assert!((sd - (32.0f64 / 7.0).sqrt()).abs() < 1e-15, "{sd}");
+    assert_eq!(mean_sd(&[3.5]), (3.5, 0.0));
+}

@@ -122,17 +122,7 @@ pub fn last<'a>(bulk: &'a Value, name: &str) -> Option<&'a Value> {
         .map(|m| &m["last"])
 }
 
-/// Mean and sample standard deviation.
-pub fn mean_sd(xs: &[f64]) -> (f64, f64) {
-    let n = xs.len() as f64;
-    let mean = xs.iter().sum::<f64>() / n;
-    let var = if xs.len() > 1 {
-        xs.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / (n - 1.0)
-    } else {
-        0.0
-    };
-    (mean, var.sqrt())
-}
+pub use rapier_rods::app::measure::mean_sd;
 
 /// Writes `text` to `path` (creating its folder).
 pub fn write(path: &Path, text: &str) {

@@ -101,3 +101,16 @@ pub fn kinetic_energy(rods: &[RodState], region: &Region) -> KineticEnergy {
     }
     e
 }
+
+/// Mean and sample standard deviation of repeated measurements (runs of a bulk case over
+/// seeds); the deviation is 0 for one value, and both are NaN for none.
+pub fn mean_sd(xs: &[f64]) -> (f64, f64) {
+    let n = xs.len() as f64;
+    let mean = xs.iter().sum::<f64>() / n;
+    let var = if xs.len() > 1 {
+        xs.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / (n - 1.0)
+    } else {
+        0.0
+    };
+    (mean, var.sqrt())
+}
