@@ -10,7 +10,8 @@
 //! - `overlap_warning` (5% of the smaller radius) and `overlap_error` (20%): the paper's laws
 //!   are small-strain contact mechanics; Hertz theory assumes the contact patch small against
 //!   the radius (patch half-width `sqrt(R δ)` is 22% of R at δ = 5% R, 45% at 20%), and the
-//!   rods' overlaps in the paper's chute stay below 0.1% of r. Past 20% a rod is passing
+//!   rods' overlaps in the paper's chute stay below 2% of r (1.1% brass, 2.0% acrylic, at the
+//!   strikes on the gate). Past 20% a rod is passing
 //!   through the other body rather than bouncing off it.
 //! - `energy_growth` (5%): in a scene without a source (no insertion, no moving wall) the
 //!   energy `K + U + W` (kinetic, gravitational, elastic) can only fall; a rise above its
