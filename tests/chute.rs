@@ -27,10 +27,8 @@ fn short_chute_run_writes_consistent_files() {
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
     let scene = Scene::load(&root.join("scenes/chute_brass_a.json")).unwrap();
     for model in [ContactModel::Paper, ContactModel::Rapier] {
-        let dir = std::env::temp_dir().join(format!(
-            "rapier-rods-chute-{model:?}-{}",
-            std::process::id()
-        ));
+        let dir = std::path::Path::new(env!("CARGO_TARGET_TMPDIR"))
+            .join(format!("rapier-rods-chute-{model:?}"));
         let _ = std::fs::remove_dir_all(&dir);
         let duration = if model == ContactModel::Paper {
             0.05

@@ -224,7 +224,7 @@ fn run_one(k: usize, scene: &Value, fields: &[String], root: &Path) -> Outcome {
 
 #[test]
 fn mutated_scenes_end_in_a_clear_error_or_a_finite_run() {
-    let root = std::env::temp_dir().join(format!("rapier-rods-fuzz-{}", std::process::id()));
+    let root = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("rapier-rods-fuzz");
     let _ = std::fs::remove_dir_all(&root);
     std::fs::create_dir_all(&root).unwrap();
     let scenes: Vec<Value> = ["a", "b", "c"]

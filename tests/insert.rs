@@ -20,7 +20,7 @@ fn resolve(json: &str) -> Insertion {
 }
 
 fn temp(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("rapier-rods-insert-{}", std::process::id()));
+    let dir = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("rapier-rods-insert");
     std::fs::create_dir_all(&dir).unwrap();
     dir.join(name)
 }

@@ -15,7 +15,7 @@ use std::f64::consts::PI;
 use std::path::PathBuf;
 
 fn temp(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("rapier-rods-measure-{}", std::process::id()));
+    let dir = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("rapier-rods-measure");
     std::fs::create_dir_all(&dir).unwrap();
     dir.join(name)
 }

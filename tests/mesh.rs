@@ -62,7 +62,8 @@ fn binary_stl(tris: &[[Vector; 3]]) -> Vec<u8> {
 }
 
 fn temp_file(name: &str, bytes: &[u8]) -> std::path::PathBuf {
-    let path = std::env::temp_dir().join(format!("rapier-rods-{}-{name}", std::process::id()));
+    let path =
+        std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join(format!("rapier-rods-{name}"));
     std::fs::write(&path, bytes).unwrap();
     path
 }

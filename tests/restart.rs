@@ -20,8 +20,8 @@ fn path_of(relative: &str) -> String {
 }
 
 fn fresh(name: &str) -> PathBuf {
-    let dir =
-        std::env::temp_dir().join(format!("rapier-rods-restart-{}-{name}", std::process::id()));
+    let dir = std::path::Path::new(env!("CARGO_TARGET_TMPDIR"))
+        .join(format!("rapier-rods-restart-{name}"));
     let _ = std::fs::remove_dir_all(&dir);
     dir
 }

@@ -552,7 +552,7 @@ fn dem_settings_reach_the_world() {
 
 #[test]
 fn load_names_the_file() {
-    let dir = std::env::temp_dir().join(format!("rapier-rods-scene-test-{}", std::process::id()));
+    let dir = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("rapier-rods-scene-test");
     std::fs::create_dir_all(&dir).unwrap();
     let path = dir.join("bad.json");
     std::fs::write(&path, BASE.replace("\"radius\": 2e-3", "\"radiuss\": 2e-3")).unwrap();

@@ -13,7 +13,8 @@ fn root() -> PathBuf {
 
 /// Writes `sweep` into a fresh folder and expands it.
 fn expand(name: &str, sweep: Value) -> Result<Plan, String> {
-    let dir = std::env::temp_dir().join(format!("rapier-rods-plan-{}-{name}", std::process::id()));
+    let dir =
+        std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join(format!("rapier-rods-plan-{name}"));
     std::fs::create_dir_all(&dir).unwrap();
     let path = dir.join("sweep.json");
     std::fs::write(&path, sweep.to_string()).unwrap();

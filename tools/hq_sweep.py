@@ -138,6 +138,9 @@ def main():
 
         if args.local_cluster:
             with tempfile.TemporaryDirectory(prefix="hq-server-") as server_dir:
+                # The embedded cluster makes its own folder (hq-lc-*) in the temporary folder
+                # and leaves it; pointing TMPDIR into the server folder gets it removed with it.
+                os.environ["TMPDIR"] = server_dir
                 with LocalCluster(server_dir=server_dir) as cluster:
                     for _ in range(args.workers):
                         cluster.start_worker(WorkerConfig(cores=args.cores))

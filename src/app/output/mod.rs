@@ -98,10 +98,13 @@ pub(crate) fn first_non_finite<'a>(values: &[(&'a str, f64)]) -> Option<(&'a str
 /// A fresh, empty folder for one test (under the system temporary folder).
 #[cfg(test)]
 pub(crate) fn test_dir(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!(
-        "rapier-rods-output-test-{}-{name}",
-        std::process::id()
-    ));
+    // inside the build's target folder (beside the test binary), not the system temporary
+    // folder; the same name each run, so that nothing accumulates
+    let target = std::env::current_exe()
+        .ok()
+        .and_then(|exe| Some(exe.parent()?.parent()?.join("test-tmp")))
+        .unwrap_or_else(std::env::temp_dir);
+    let dir = target.join(format!("rapier-rods-output-test-{name}"));
     let _ = std::fs::remove_dir_all(&dir);
     std::fs::create_dir_all(&dir).expect("create test folder");
     dir
