@@ -152,17 +152,7 @@ fn an_off_centre_impact_dissipates_with_the_mass_at_the_contact_point() {
 fn slide(tangential: TangentialModel, v: f64) -> (f64, EnergyBalance, f64) {
     let mu = 0.3;
     let (mut w, brass) = floor_world(props(mu, 0.6, tangential), G);
-    let m = RodShape {
-        radius: R,
-        length: L,
-    }
-    .mass(Material::BRASS.density);
-    let k = rapier_rods::contact::stiffness::line_stiffness(
-        L,
-        R,
-        rapier_rods::contact::stiffness::effective_modulus(103e9, 0.35, 2.65e9, 0.35),
-        10.0,
-    );
+    let (m, k) = (brass_rod_mass(), brass_on_abs_line_stiffness());
     let rod = w
         .insert_rod(
             RodBuilder::new(R, L, brass)

@@ -13,17 +13,7 @@ fn rod_on_slope(angle_deg: f64, mu: f64, duration: f64) -> (f64, f64, f64) {
         .unwrap();
     w.insert_wall(WallBuilder::plane(Vector::ZERO, Vector::Z, abs))
         .unwrap();
-    let m = RodShape {
-        radius: R,
-        length: L,
-    }
-    .mass(Material::BRASS.density);
-    let k = rapier_rods::contact::stiffness::line_stiffness(
-        L,
-        R,
-        rapier_rods::contact::stiffness::effective_modulus(103e9, 0.35, 2.65e9, 0.35),
-        10.0,
-    );
+    let (m, k) = (brass_rod_mass(), brass_on_abs_line_stiffness());
     // start at the static overlap, at rest
     let z0 = R - m * g * t.cos() / k;
     let rod = w

@@ -589,21 +589,42 @@ fn rod_pair_forces(
     let rolling = (constants.rolling_friction > 0.0)
         .then(|| RollingAxis::of(axes[i].axis, Some(axes[j].axis), contact.normal, *reduced))
         .flatten();
-    let age = pair.state.steps;
-    let forces = contact_forces(
+    evaluate(
         contact,
         &kin[i],
         &kin[j],
         constants,
-        &ctx.settings,
+        ctx,
         rolling,
         &mut pair.state,
-    );
-    let Some(forces) = forces else {
-        pair.state = ContactState::default();
+    )
+}
+
+/// One listed pair's forces from its contact, and its state carried on: aged by a step while
+/// the bodies push on each other, reset (the springs gone) once they do not.
+fn evaluate(
+    contact: &crate::contact::Contact,
+    body1: &Kinematics,
+    body2: &Kinematics,
+    constants: &PairConstants,
+    ctx: &StageContext,
+    rolling: Option<RollingAxis>,
+    state: &mut ContactState,
+) -> Option<Outcome> {
+    let age = state.steps;
+    let Some(forces) = contact_forces(
+        contact,
+        body1,
+        body2,
+        constants,
+        &ctx.settings,
+        rolling,
+        state,
+    ) else {
+        *state = ContactState::default();
         return None;
     };
-    pair.state.steps = age.saturating_add(1);
+    state.steps = age.saturating_add(1);
     Some(Outcome { age, forces })
 }
 
@@ -691,22 +712,15 @@ fn wall_pair_forces(
     let rolling = (constants.rolling_friction > 0.0)
         .then(|| RollingAxis::of(axes[i].axis, None, contact.normal, axes[i].radius))
         .flatten();
-    let age = pair.state.steps;
-    let forces = contact_forces(
+    evaluate(
         contact,
         &kin[i],
         &kw,
         constants,
-        &ctx.settings,
+        ctx,
         rolling,
         &mut pair.state,
-    );
-    let Some(forces) = forces else {
-        pair.state = ContactState::default();
-        return None;
-    };
-    pair.state.steps = age.saturating_add(1);
-    Some(Outcome { age, forces })
+    )
 }
 
 fn add_wall_outcome(

@@ -16,8 +16,10 @@ use std::f64::consts::TAU;
 /// Most segments a round shape may have.
 pub const MAX_SEGMENTS: usize = 65_536;
 
-/// An opening in a silo's floor, centred on the silo's axis.
-#[derive(Clone, Copy, Debug, PartialEq)]
+/// An opening in a silo's floor, centred on the silo's axis. In a scene file it is written
+/// as `"none"` or an object named by its variant (`{"circle": {"diameter": .., "segments": ..}}`).
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case", deny_unknown_fields)]
 pub enum Orifice {
     /// No opening: a closed floor.
     None,

@@ -119,3 +119,23 @@ pub fn line_k(length: f64, r_eff: f64, inv_e_sum: f64) -> f64 {
     }
     spd / sdd
 }
+
+/// The paper's brass rod's mass (kg): a spherocylinder of Table 1's size at brass's density.
+pub fn brass_rod_mass() -> f64 {
+    RodShape {
+        radius: R,
+        length: L,
+    }
+    .mass(Material::BRASS.density)
+}
+
+/// The fitted line stiffness (eq 5, N/m) of the paper's brass rod lying on ABS, from eq 4 with
+/// Table 1's moduli typed here (brass 103 GPa, ABS 2.65 GPa, ν = 0.35) and the 10 N/m fit range.
+pub fn brass_on_abs_line_stiffness() -> f64 {
+    rapier_rods::contact::stiffness::line_stiffness(
+        L,
+        R,
+        rapier_rods::contact::stiffness::effective_modulus(103e9, 0.35, 2.65e9, 0.35),
+        10.0,
+    )
+}

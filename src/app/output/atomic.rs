@@ -88,8 +88,37 @@ pub fn write_atomic(
     write: impl FnOnce(&mut dyn Write) -> io::Result<()>,
 ) -> Result<(), OutputError> {
     let (dir, name) = prepare(path)?;
+    let mut tmp = write_temp(&dir, &name, path, write, true)?;
+    commit(&mut tmp, &dir, path)
+}
+
+/// Writes a file whole like [`write_atomic`], without the fsyncs: a reader never sees a
+/// half-written file under `path` and a program that dies leaves none, but after a power
+/// failure the file may be empty or missing. For the many frames of a run, where one fsync
+/// per file costs more than the whole simulation (about 7 ms each on a typical disk).
+pub fn write_replace(
+    path: &Path,
+    write: impl FnOnce(&mut dyn Write) -> io::Result<()>,
+) -> Result<(), OutputError> {
+    let (dir, name) = split(path)?;
+    let mut tmp = write_temp(&dir, &name, path, write, false)?;
+    fs::rename(&tmp.path, path).map_err(|e| io_error(path, e))?;
+    tmp.armed = false;
+    Ok(())
+}
+
+/// The content `write` makes, in a new temporary file beside `path` (removed again if
+/// anything fails, or if the caller drops it before renaming it), flushed, and fsynced if
+/// `sync`.
+fn write_temp(
+    dir: &Path,
+    name: &str,
+    path: &Path,
+    write: impl FnOnce(&mut dyn Write) -> io::Result<()>,
+    sync: bool,
+) -> Result<TempFile, OutputError> {
     let mut tmp = TempFile {
-        path: temp_path(&dir, &name, ""),
+        path: temp_path(dir, name, ""),
         armed: false,
     };
     let file = OpenOptions::new()
@@ -103,37 +132,10 @@ pub fn write_atomic(
     let file = out
         .into_inner()
         .map_err(|e| io_error(path, e.into_error()))?;
-    file.sync_all().map_err(|e| io_error(path, e))?;
-    drop(file);
-    commit(&mut tmp, &dir, path)
-}
-
-/// Writes a file whole like [`write_atomic`], without the fsyncs: a reader never sees a
-/// half-written file under `path` and a program that dies leaves none, but after a power
-/// failure the file may be empty or missing. For the many frames of a run, where one fsync
-/// per file costs more than the whole simulation (about 7 ms each on a typical disk).
-pub fn write_replace(
-    path: &Path,
-    write: impl FnOnce(&mut dyn Write) -> io::Result<()>,
-) -> Result<(), OutputError> {
-    let (dir, name) = split(path)?;
-    let mut tmp = TempFile {
-        path: temp_path(&dir, &name, ""),
-        armed: false,
-    };
-    let file = OpenOptions::new()
-        .write(true)
-        .create_new(true)
-        .open(&tmp.path)
-        .map_err(|e| io_error(&tmp.path, e))?;
-    tmp.armed = true;
-    let mut out = BufWriter::new(file);
-    write(&mut out).map_err(|e| io_error(path, e))?;
-    out.flush().map_err(|e| io_error(path, e))?;
-    drop(out);
-    fs::rename(&tmp.path, path).map_err(|e| io_error(path, e))?;
-    tmp.armed = false;
-    Ok(())
+    if sync {
+        file.sync_all().map_err(|e| io_error(path, e))?;
+    }
+    Ok(tmp)
 }
 
 /// Writes a PNG image whole, like [`write_atomic`].

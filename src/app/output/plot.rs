@@ -611,6 +611,22 @@ pub fn plot_lines(
     })
 }
 
+/// The fonts registered and the panel count checked (at least one, at most
+/// [`MAX_PANELS`]) before a panel figure is drawn.
+fn prepare_panels(path: &Path, count: usize) -> Result<(), OutputError> {
+    let err = |m: String| plot_error(path, m);
+    register_fonts().map_err(err)?;
+    if count == 0 {
+        return Err(err("no panels to plot".to_string()));
+    }
+    if count > MAX_PANELS {
+        return Err(err(format!(
+            "{count} panels given, at most {MAX_PANELS} fit in one image"
+        )));
+    }
+    Ok(())
+}
+
 /// Draws several line plots side by side into one PNG at `path` (600 px wide per
 /// panel, 800 px high): the overall `title` on top, then one panel per entry of
 /// `panels` (its own title and series), all panels sharing the y range (and
@@ -628,16 +644,7 @@ pub fn plot_panels(
     panels: &[(String, Vec<Series>)],
 ) -> Result<(), OutputError> {
     let err = |m: String| plot_error(path, m);
-    register_fonts().map_err(err)?;
-    if panels.is_empty() {
-        return Err(err("no panels to plot".to_string()));
-    }
-    if panels.len() > MAX_PANELS {
-        return Err(err(format!(
-            "{} panels given, at most {MAX_PANELS} fit in one image",
-            panels.len()
-        )));
-    }
+    prepare_panels(path, panels.len())?;
     let mut x_ranges = Vec::with_capacity(panels.len());
     let mut by = (f64::INFINITY, f64::NEG_INFINITY);
     for (k, (name, series)) in panels.iter().enumerate() {
@@ -694,16 +701,7 @@ pub fn plot_panels_own_y(
     panels: &[(String, String, Vec<Series>)],
 ) -> Result<(), OutputError> {
     let err = |m: String| plot_error(path, m);
-    register_fonts().map_err(err)?;
-    if panels.is_empty() {
-        return Err(err("no panels to plot".to_string()));
-    }
-    if panels.len() > MAX_PANELS {
-        return Err(err(format!(
-            "{} panels given, at most {MAX_PANELS} fit in one image",
-            panels.len()
-        )));
-    }
+    prepare_panels(path, panels.len())?;
     let layout = &PANEL_LAYOUT;
     let rect = plot_rect(
         (PANEL_WIDTH, PLOT_HEIGHT - TITLE_BAND - PANEL_TITLE_BAND),

@@ -24,7 +24,7 @@
 use super::{check_direction, check_finite_vec, num, vec3};
 use crate::error::DemError;
 use crate::material::MaterialId;
-use crate::wall::shapes::{self, Orifice};
+use crate::wall::shapes;
 use crate::wall::{MeshSides, MotionPhase, WallBuilder, WallMesh, WallMotion};
 use rapier3d_f64::math::{Pose, Rotation, Vector};
 use serde::{Deserialize, Serialize};
@@ -104,32 +104,8 @@ fn one() -> f64 {
     1.0
 }
 
-/// The opening of a silo's floor, centred on its axis.
-#[derive(Serialize, Deserialize, Clone, Copy, Debug, PartialEq)]
-#[serde(rename_all = "snake_case", deny_unknown_fields)]
-pub enum OrificeSpec {
-    /// A closed floor.
-    None,
-    /// A slot across the whole depth (y), `width` along x (m).
-    Slot {
-        /// Width (m).
-        width: f64,
-    },
-    /// A rectangle strictly inside the floor (m).
-    Rectangle {
-        /// Along x (m).
-        width: f64,
-        /// Along y (m).
-        depth: f64,
-    },
-    /// A polygon of `segments` corners on a circle of diameter `diameter` (m).
-    Circle {
-        /// Diameter (m).
-        diameter: f64,
-        /// Corners, >= 3.
-        segments: usize,
-    },
-}
+/// The opening of a silo's floor: the core's [`shapes::Orifice`], whose serde form scenes use.
+pub use crate::wall::shapes::Orifice as OrificeSpec;
 
 /// A box silo open at the top, its floor at z = 0 centred on the origin.
 #[derive(Serialize, Deserialize, Clone, Copy, Debug, PartialEq)]
@@ -387,15 +363,7 @@ impl WallSpec {
         }
         // the shape functions name their own fields; `renames` maps them to this file's keys
         let (mesh, renames): (_, &[(&str, &str)]) = if let Some(s) = &self.silo {
-            let orifice = match s.orifice {
-                OrificeSpec::None => Orifice::None,
-                OrificeSpec::Slot { width } => Orifice::Slot { width },
-                OrificeSpec::Rectangle { width, depth } => Orifice::Rectangle { width, depth },
-                OrificeSpec::Circle { diameter, segments } => {
-                    Orifice::Circle { diameter, segments }
-                }
-            };
-            (shapes::silo(s.width, s.depth, s.height, orifice), &[])
+            (shapes::silo(s.width, s.depth, s.height, s.orifice), &[])
         } else if let Some(s) = &self.quasi_2d_silo {
             (
                 shapes::quasi_2d_silo(s.width, s.depth, s.height, s.orifice_width),
