@@ -34,6 +34,9 @@ pub struct Size {
     pub orifices: &'static [f64],
     /// Insertion seed.
     pub seed: u64,
+    /// Longest discharge run (s): each runs until about 40% of its rods are out, within
+    /// 0.25 s and this.
+    pub longest: f64,
 }
 
 /// The size run by default (what fits a session on 2 shared cores), and the full size.
@@ -44,13 +47,15 @@ pub fn size(quick: bool, full: bool) -> Size {
             width: 0.02,
             orifices: &[0.008, 0.012],
             seed: 1,
+            longest: 0.35,
         }
     } else if full {
         Size {
             count: 10_000,
             width: 0.06,
-            orifices: &[0.015, 0.018, 0.021, 0.024, 0.027],
+            orifices: &[0.018, 0.021, 0.024, 0.027, 0.030],
             seed: 1,
+            longest: 0.35,
         }
     } else {
         Size {
@@ -58,6 +63,7 @@ pub fn size(quick: bool, full: bool) -> Size {
             width: 0.048,
             orifices: &[0.015, 0.018, 0.021, 0.024],
             seed: 1,
+            longest: 0.35,
         }
     }
 }
@@ -84,6 +90,10 @@ pub fn fill_scene(base: &Value, s: &Size) -> Result<Value, String> {
     let fall = (2.0 * h0 / G).sqrt();
     v["duration"] = json!(fall + 0.25);
     v["impact_speed"] = json!(G * fall);
+    v["name"] = json!(format!(
+        "silo fill: {} rods (L/D = 2) settled on a closed floor",
+        s.count
+    ));
     let t = fall + 0.25;
     v["output"] = json!({ "sample_interval": t, "contact_interval": t, "vtk_interval": t });
     set_step_fraction(&mut v, 0.1)?;
@@ -113,9 +123,9 @@ pub fn discharge_scene(
     let quarter = 0.25 * s.width;
     v["measure"][0]["region"] =
         json!({ "box": { "min": [-quarter, -quarter, 0.005], "max": [quarter, quarter, 0.025] } });
-    // the steady window: until about 40% of the rods are out, 0.25 s at least, 0.35 s at most
+    // the steady window: until about 40% of the rods are out, 0.25 s at least
     let rods_per_s = rate_estimate(orifice) / rod_mass();
-    let t = (WINDOW_START + 0.4 * s.count as f64 / rods_per_s).clamp(0.25, 0.35);
+    let t = (WINDOW_START + 0.4 * s.count as f64 / rods_per_s).clamp(0.25, s.longest);
     v["duration"] = json!(t);
     v["output"] = json!({ "sample_interval": t, "contact_interval": t, "vtk_interval": t });
     v["name"] = json!(format!("silo discharge, orifice {:.0} mm", orifice * 1e3));
@@ -161,6 +171,8 @@ pub fn fit_line(points: &[(f64, f64)]) -> (f64, f64, f64) {
 /// One orifice's result.
 struct Row {
     orifice: f64,
+    /// `young_modulus_scale` of the run over the shipped scene's.
+    modulus_factor: f64,
     rate: f64,
     rate_se: f64,
     removed: f64,
@@ -170,6 +182,17 @@ struct Row {
     time_step: f64,
     wall_s: f64,
 }
+
+impl Row {
+    /// Whether the row is one of the fitted series (the shipped modulus).
+    fn fitted(&self) -> bool {
+        self.modulus_factor == 1.0
+    }
+}
+
+/// The modulus check's orifice (the size only): the fill discharged through it with
+/// E doubled and halved.
+const CHECK_ORIFICE: f64 = 0.024;
 
 /// Runs the fill and the orifices; writes `results.csv`, `fit.json` and the plot.
 pub fn run(
@@ -187,66 +210,46 @@ pub fn run(
         )
         .map_err(|e| e.to_string())
     };
+    let (fill_base, base) = (load("bulk_hopper_fill.json")?, load("bulk_hopper.json")?);
     let tag = format!("n{}_w{:.0}", s.count, s.width * 1e3);
     let Some(fill) = run_variant(
         &work.join(format!("fill_{tag}")),
-        &fill_scene(&load("bulk_hopper_fill.json")?, &s)?,
+        &fill_scene(&fill_base, &s)?,
     )?
     else {
         return Ok(());
     };
     eprintln!("hopper fill {tag}: wall {:.0} s", fill.wall_s);
     let packing = fill.run_dir.join("packing.csv");
-    let base = load("bulk_hopper.json")?;
     let mut rows = Vec::new();
+    let finish = |rows: &[Row]| write(&results.join("results.csv"), &csv(rows, &s, fill.wall_s));
     for &orifice in s.orifices {
         let scene = discharge_scene(&base, &s, &packing, orifice)?;
-        let Some(out) = run_variant(
-            &work.join(format!("orifice_{tag}_{:.1}mm", orifice * 1e3)),
-            &scene,
-        )?
-        else {
-            continue;
-        };
-        let series = sink_series(&out.run_dir)?;
-        // the discharged mass against time, kept beside the results
-        let sink_copy = results.join(format!("sink_{:.1}mm.csv", orifice * 1e3));
-        std::fs::create_dir_all(results).map_err(|e| e.to_string())?;
-        std::fs::copy(out.run_dir.join("sink_outlet.csv"), &sink_copy)
-            .map_err(|e| format!("{}: {e}", sink_copy.display()))?;
-        let end = series.last().map(|p| p.0).unwrap_or(0.0);
-        let window: Vec<(f64, f64)> = series
-            .iter()
-            .copied()
-            .filter(|p| p.0 >= WINDOW_START)
-            .collect();
-        let (rate, _, rate_se) = fit_line(&window);
-        // clogged: nothing left through the orifice over the last 0.05 s of the run
-        let last_out = series.iter().rev().find(|p| p.0 <= end - 0.05).map(|p| p.1);
-        let clogged = last_out.is_some_and(|m| series.last().is_some_and(|l| l.1 - m <= 0.0));
-        let removed = out.bulk["sinks"][0]["removed"].as_f64().unwrap_or(f64::NAN);
-        let bulk_fraction = second_half(&out.bulk, "bed")
-            .and_then(|m| m["volume_fraction"].as_f64())
-            .unwrap_or(f64::NAN);
-        let row = Row {
-            orifice,
-            rate,
-            rate_se,
-            removed,
-            window: (WINDOW_START, end),
-            clogged,
-            bulk_fraction,
-            time_step: out.summary["time_step"].as_f64().unwrap_or(f64::NAN),
-            wall_s: out.wall_s,
-        };
-        eprintln!(
-            "hopper orifice {:.0} mm: W {:.4} +- {:.4} kg/s, {} out, clogged {}, phi {:.3}, wall {:.0} s",
-            orifice * 1e3, row.rate, row.rate_se, row.removed, row.clogged, row.bulk_fraction, row.wall_s
-        );
-        rows.push(row);
-        write(&results.join("results.csv"), &csv(&rows, &s, fill.wall_s));
+        let dir = work.join(format!("orifice_{tag}_{:.1}mm", orifice * 1e3));
+        if let Some(row) = discharge(&dir, &scene, orifice, 1.0, results)? {
+            rows.push(row);
+            finish(&rows);
+        }
     }
-    let fit = beverloo_fit(&rows);
+    if full {
+        // E x 2 first: with two shards, the dearer run goes to the one with fewer orifices
+        for factor in [2.0, 0.5] {
+            let mut scene = discharge_scene(&base, &s, &packing, CHECK_ORIFICE)?;
+            let scale = scene["young_modulus_scale"].as_f64().unwrap_or(1.0);
+            scene["young_modulus_scale"] = json!(scale * factor);
+            set_step_fraction(&mut scene, 0.1)?;
+            let dir = work.join(format!(
+                "orifice_{tag}_{:.1}mm_e{factor}",
+                CHECK_ORIFICE * 1e3
+            ));
+            if let Some(row) = discharge(&dir, &scene, CHECK_ORIFICE, factor, results)? {
+                rows.push(row);
+                finish(&rows);
+            }
+        }
+    }
+    let fitted: Vec<Row> = rows.into_iter().filter(Row::fitted).collect();
+    let fit = beverloo_fit(&fitted);
     write(
         &results.join("fit.json"),
         &serde_json::to_string_pretty(&fit).expect("json"),
@@ -255,17 +258,71 @@ pub fn run(
     Ok(())
 }
 
+/// Runs one discharge (unless done) and reads its rate; `None` if not run (stop or shard).
+/// Keeps the sink's series beside the results, named by orifice and, off the fitted series,
+/// by modulus factor.
+fn discharge(
+    dir: &Path,
+    scene: &Value,
+    orifice: f64,
+    modulus_factor: f64,
+    results: &Path,
+) -> Result<Option<Row>, String> {
+    let Some(out) = run_variant(dir, scene)? else {
+        return Ok(None);
+    };
+    let series = sink_series(&out.run_dir)?;
+    let suffix = match modulus_factor {
+        f if f == 1.0 => String::new(),
+        f => format!("_e{f}"),
+    };
+    let sink_copy = results.join(format!("sink_{:.1}mm{suffix}.csv", orifice * 1e3));
+    std::fs::create_dir_all(results).map_err(|e| e.to_string())?;
+    std::fs::copy(out.run_dir.join("sink_outlet.csv"), &sink_copy)
+        .map_err(|e| format!("{}: {e}", sink_copy.display()))?;
+    let end = series.last().map(|p| p.0).unwrap_or(0.0);
+    let window: Vec<(f64, f64)> = series
+        .iter()
+        .copied()
+        .filter(|p| p.0 >= WINDOW_START)
+        .collect();
+    let (rate, _, rate_se) = fit_line(&window);
+    // clogged: nothing left through the orifice over the last 0.05 s of the run
+    let last_out = series.iter().rev().find(|p| p.0 <= end - 0.05).map(|p| p.1);
+    let clogged = last_out.is_some_and(|m| series.last().is_some_and(|l| l.1 - m <= 0.0));
+    let row = Row {
+        orifice,
+        modulus_factor,
+        rate,
+        rate_se,
+        removed: out.bulk["sinks"][0]["removed"].as_f64().unwrap_or(f64::NAN),
+        window: (WINDOW_START, end),
+        clogged,
+        bulk_fraction: second_half(&out.bulk, "bed")
+            .and_then(|m| m["volume_fraction"].as_f64())
+            .unwrap_or(f64::NAN),
+        time_step: out.summary["time_step"].as_f64().unwrap_or(f64::NAN),
+        wall_s: out.wall_s,
+    };
+    eprintln!(
+        "hopper orifice {:.0} mm (E x {modulus_factor}): W {:.4} +- {:.4} kg/s, {} out, clogged {}, phi {:.3}, wall {:.0} s",
+        orifice * 1e3, row.rate, row.rate_se, row.removed, row.clogged, row.bulk_fraction, row.wall_s
+    );
+    Ok(Some(row))
+}
+
 fn csv(rows: &[Row], s: &Size, fill_wall: f64) -> String {
     let mut t = format!(
         "# silo {} x {} mm, {} rods, r = {} mm, L/D = 2, rod length (tip to tip) {} mm; fill wall time {:.0} s\n",
         s.width * 1e3, s.width * 1e3, s.count, RADIUS * 1e3, ROD_LENGTH * 1e3, fill_wall
     );
-    t.push_str("orifice_m,orifice_over_d,orifice_over_rod_length,mass_rate_kg_s,mass_rate_se_kg_s,removed,window_start_s,window_end_s,clogged,bed_volume_fraction,time_step,wall_s\n");
+    t.push_str("orifice_m,young_modulus_factor,orifice_over_d,orifice_over_rod_length,mass_rate_kg_s,mass_rate_se_kg_s,removed,window_start_s,window_end_s,clogged,bed_volume_fraction,time_step,wall_s\n");
     for r in rows {
         let _ = writeln!(
             t,
-            "{},{},{},{},{},{},{},{},{},{},{:e},{:.1}",
+            "{},{},{},{},{},{},{},{},{},{},{},{:e},{:.1}",
             r.orifice,
+            r.modulus_factor,
             r.orifice / DIAMETER,
             r.orifice / ROD_LENGTH,
             r.rate,

@@ -30,6 +30,8 @@ fn main() {
         .and_then(|i| args.get(i + 1))
         .map(PathBuf::from)
         .unwrap_or_else(|| PathBuf::from("out/bulk"));
+    // absolute: a discharge's scene names the fill's packing, read relative to the scene
+    let work = std::path::absolute(&work).unwrap_or(work);
     let root = PathBuf::from(env!("CARGO_MANIFEST_DIR"));
     let results = |name: &str| {
         if quick {

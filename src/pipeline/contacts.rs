@@ -6,7 +6,8 @@ use super::{CandidateSource, ContactOther, ContactRecord, RodEntry, WallEntry};
 use crate::contact::geometry::{rod_rod_contact, RodAxis};
 use crate::contact::stiffness::line_fit_half_width;
 use crate::contact::{
-    contact_forces, ContactState, Kinematics, LawSettings, PairConstants, RollingAxis,
+    contact_forces, ContactForces, ContactState, Kinematics, LawSettings, PairConstants,
+    RollingAxis,
 };
 use crate::neighbors::{
     end_displacement_sq, ListedWall, NeighborList, RodPair, RodsView, WallPair,
@@ -315,7 +316,8 @@ impl ContactStage {
             ..
         } = self;
         for pair in list.rod_pairs_mut() {
-            let Some(touch) = rod_pair_touch(pair, ctx, axes, present) else {
+            let touch = rod_pair_touch(pair, ctx, axes, present);
+            let Some(contact) = &touch else {
                 pair.state = ContactState::default();
                 continue;
             };
@@ -339,8 +341,9 @@ impl ContactStage {
             )) {
                 continue;
             }
-            if let Some(outcome) = rod_pair_forces(pair, &touch, ctx, axes, kin) {
-                add_rod_outcome(pair, &outcome, ctx, accumulated, records);
+            let age = pair.state.steps;
+            if let Some(forces) = &rod_pair_forces(pair, contact, ctx, axes, kin) {
+                add_rod_outcome(pair, age, forces, ctx, accumulated, records);
             }
         }
     }
@@ -366,8 +369,10 @@ impl ContactStage {
         } = self;
         for pair in list.wall_pairs_mut() {
             let i = pair.rod as usize;
-            let spring = wall_springs[i * ctx.materials + ctx.walls[pair.wall as usize].material.0];
-            let Some((contact, spring)) = wall_pair_touch(pair, ctx, axes, present, spring) else {
+            let mut spring =
+                wall_springs[i * ctx.materials + ctx.walls[pair.wall as usize].material.0];
+            let touch = wall_pair_touch(pair, ctx, axes, present, &mut spring);
+            let Some(contact) = &touch else {
                 pair.state = ContactState::default();
                 continue;
             };
@@ -382,10 +387,11 @@ impl ContactStage {
             ) {
                 continue;
             }
-            let outcome = wall_pair_forces(pair, &contact, ctx, axes, wall_poses, kin, bodies);
+            let age = pair.state.steps;
+            let forces = wall_pair_forces(pair, contact, ctx, axes, wall_poses, kin, bodies);
             store_spring(wall_springs, ctx, pair, spring);
-            if let Some(outcome) = outcome {
-                add_wall_outcome(pair, &outcome, ctx, accumulated, records);
+            if let Some(forces) = &forces {
+                add_wall_outcome(pair, age, forces, ctx, accumulated, records);
             }
         }
     }
@@ -438,12 +444,21 @@ impl ContactStage {
                     return;
                 };
                 if kin_step[pair.i as usize] == step && kin_step[pair.j as usize] == step {
-                    *out = rod_pair_forces(pair, &touch, ctx, axes, kin);
+                    let age = pair.state.steps;
+                    *out = rod_pair_forces(pair, &touch, ctx, axes, kin)
+                        .map(|forces| Outcome { age, forces });
                 }
             });
         for (pair, out) in pairs.iter().zip(rod_outcomes.iter()) {
             if let Some(outcome) = out {
-                add_rod_outcome(pair, outcome, ctx, accumulated, records);
+                add_rod_outcome(
+                    pair,
+                    outcome.age,
+                    &outcome.forces,
+                    ctx,
+                    accumulated,
+                    records,
+                );
             }
         }
     }
@@ -477,21 +492,29 @@ impl ContactStage {
             .for_each(|(pair, out)| {
                 *out = (None, f64::NAN);
                 let i = pair.rod as usize;
-                let cell = springs[i * ctx.materials + ctx.walls[pair.wall as usize].material.0];
-                let Some((contact, spring)) = wall_pair_touch(pair, ctx, axes, present, cell)
-                else {
+                let mut spring =
+                    springs[i * ctx.materials + ctx.walls[pair.wall as usize].material.0];
+                let Some(contact) = wall_pair_touch(pair, ctx, axes, present, &mut spring) else {
                     pair.state = ContactState::default();
                     return;
                 };
                 if kin_step[i] == step {
+                    let age = pair.state.steps;
                     let forces = wall_pair_forces(pair, &contact, ctx, axes, poses, kin, bodies);
-                    *out = (forces, spring);
+                    *out = (forces.map(|forces| Outcome { age, forces }), spring);
                 }
             });
         for (pair, (out, spring)) in pairs.iter().zip(wall_outcomes.iter()) {
             store_spring(wall_springs, ctx, pair, *spring);
             if let Some(outcome) = out {
-                add_wall_outcome(pair, outcome, ctx, accumulated, records);
+                add_wall_outcome(
+                    pair,
+                    outcome.age,
+                    &outcome.forces,
+                    ctx,
+                    accumulated,
+                    records,
+                );
             }
         }
     }
@@ -524,12 +547,7 @@ impl ContactStage {
 
 /// Adds a contact's force and torque to rod `i`'s accumulator: as the first body
 /// (`first`) or the second.
-fn accumulate(
-    accumulated: &mut [(Vector, Vector)],
-    i: usize,
-    forces: &crate::contact::ContactForces,
-    first: bool,
-) {
+fn accumulate(accumulated: &mut [(Vector, Vector)], i: usize, forces: &ContactForces, first: bool) {
     let acc = &mut accumulated[i];
     if first {
         acc.0 += forces.force;
@@ -544,20 +562,21 @@ fn accumulate(
 #[cfg(feature = "parallel")]
 const PARALLEL_CHUNK: usize = 256;
 
-/// A pair's forces this step, and its age before the step.
+/// A pair's forces this step, and its age before the step (the parallel paths' buffers).
+#[cfg(feature = "parallel")]
 #[derive(Clone, Copy, Debug)]
 pub(crate) struct Outcome {
     age: u32,
     forces: crate::contact::ContactForces,
 }
 
-/// What two listed rods touch with, if they touch: the typed contact and the reduced radius.
+/// What two listed rods touch with, if they touch (the contact alone, as for walls).
 fn rod_pair_touch(
     pair: &RodPair,
     ctx: &StageContext,
     axes: &[RodAxis],
     present: &[bool],
-) -> Option<(crate::contact::Contact, f64)> {
+) -> Option<crate::contact::Contact> {
     let (i, j) = (pair.i as usize, pair.j as usize);
     let (a, b) = (&axes[i], &axes[j]);
     let reach = a.half_length + a.radius + b.half_length + b.radius;
@@ -565,9 +584,17 @@ fn rod_pair_touch(
         return None;
     }
     let constants = rod_pair_constants(pair, ctx);
-    let reduced = a.radius * b.radius / (a.radius + b.radius);
-    let width = line_fit_half_width(reduced, constants.e_star, ctx.settings.line_law);
-    rod_rod_contact(a, b, ctx.settings.junctions, width).map(|contact| (contact, reduced))
+    let width = line_fit_half_width(
+        reduced_radius(a, b),
+        constants.e_star,
+        ctx.settings.line_law,
+    );
+    rod_rod_contact(a, b, ctx.settings.junctions, width)
+}
+
+/// `r₁ r₂ / (r₁ + r₂)` (m).
+fn reduced_radius(a: &RodAxis, b: &RodAxis) -> f64 {
+    a.radius * b.radius / (a.radius + b.radius)
 }
 
 fn rod_pair_constants<'a>(pair: &RodPair, ctx: &StageContext<'a>) -> &'a PairConstants {
@@ -579,15 +606,18 @@ fn rod_pair_constants<'a>(pair: &RodPair, ctx: &StageContext<'a>) -> &'a PairCon
 /// force).
 fn rod_pair_forces(
     pair: &mut RodPair,
-    (contact, reduced): &(crate::contact::Contact, f64),
+    contact: &crate::contact::Contact,
     ctx: &StageContext,
     axes: &[RodAxis],
     kin: &[Kinematics],
-) -> Option<Outcome> {
+) -> Option<ContactForces> {
     let (i, j) = (pair.i as usize, pair.j as usize);
     let constants = rod_pair_constants(pair, ctx);
     let rolling = (constants.rolling_friction > 0.0)
-        .then(|| RollingAxis::of(axes[i].axis, Some(axes[j].axis), contact.normal, *reduced))
+        .then(|| {
+            let reduced = reduced_radius(&axes[i], &axes[j]);
+            RollingAxis::of(axes[i].axis, Some(axes[j].axis), contact.normal, reduced)
+        })
         .flatten();
     evaluate(
         contact,
@@ -610,9 +640,9 @@ fn evaluate(
     ctx: &StageContext,
     rolling: Option<RollingAxis>,
     state: &mut ContactState,
-) -> Option<Outcome> {
+) -> Option<ContactForces> {
     let age = state.steps;
-    let Some(forces) = contact_forces(
+    let forces = contact_forces(
         contact,
         body1,
         body2,
@@ -620,24 +650,26 @@ fn evaluate(
         &ctx.settings,
         rolling,
         state,
-    ) else {
-        *state = ContactState::default();
-        return None;
-    };
-    state.steps = age.saturating_add(1);
-    Some(Outcome { age, forces })
+    );
+    // tested, not moved out and back in: each move of the forces is a copy
+    match &forces {
+        Some(_) => state.steps = age.saturating_add(1),
+        None => *state = ContactState::default(),
+    }
+    forces
 }
 
 fn add_rod_outcome(
     pair: &RodPair,
-    outcome: &Outcome,
+    age: u32,
+    forces: &ContactForces,
     ctx: &StageContext,
     accumulated: &mut [(Vector, Vector)],
     records: &mut Vec<ContactRecord>,
 ) {
     let (ri, rj) = (&ctx.rods[pair.i as usize], &ctx.rods[pair.j as usize]);
-    accumulate(accumulated, pair.i as usize, &outcome.forces, true);
-    accumulate(accumulated, pair.j as usize, &outcome.forces, false);
+    accumulate(accumulated, pair.i as usize, forces, true);
+    accumulate(accumulated, pair.j as usize, forces, false);
     records.push(ContactRecord {
         collider1: ri.handle.collider,
         collider2: rj.handle.collider,
@@ -645,20 +677,22 @@ fn add_rod_outcome(
         body2: Some(rj.handle.body),
         rod1: pair.i,
         other: ContactOther::Rod(pair.j),
-        age: outcome.age,
-        forces: outcome.forces,
+        age,
+        forces: *forces,
     });
 }
 
-/// What a listed rod touches a wall's feature with, if it does, with the line spring per unit
-/// length it used (`spring`, the cached value, or the one computed now if that was NaN).
+/// What a listed rod touches a wall's feature with, if it does. `spring` is the line spring
+/// per unit length, the cached value or NaN: left as the one the line used (computed now if
+/// it was NaN). The contact is returned alone (no tuple around it): it is large, and moving it
+/// is a copy in the per-contact path.
 fn wall_pair_touch(
     pair: &WallPair,
     ctx: &StageContext,
     axes: &[RodAxis],
     present: &[bool],
-    spring: f64,
-) -> Option<(crate::contact::Contact, f64)> {
+    spring: &mut f64,
+) -> Option<crate::contact::Contact> {
     let i = pair.rod as usize;
     if !present[i] {
         return None;
@@ -666,15 +700,15 @@ fn wall_pair_touch(
     let constants = wall_pair_constants(pair, ctx);
     let width = line_fit_half_width(axes[i].radius, constants.e_star, ctx.settings.line_law);
     let wall = &ctx.walls[pair.wall as usize];
-    let mut contact = wall.world.contact(pair.feature, &axes[i], width)?;
-    let mut used = spring;
-    if let Some(line) = &mut contact.line {
-        if used.is_nan() {
-            used = wall_line_spring(ctx.settings.line_law, line, constants.e_star);
+    // changed in place, never moved out of the Option: each move is a copy
+    let mut touch = wall.world.contact(pair.feature, &axes[i], width);
+    if let Some(line) = touch.as_mut().and_then(|c| c.line.as_mut()) {
+        if spring.is_nan() {
+            *spring = wall_line_spring(ctx.settings.line_law, line, constants.e_star);
         }
-        line.spring_per_length = Some(used);
+        line.spring_per_length = Some(*spring);
     }
-    Some((contact, used))
+    touch
 }
 
 fn wall_pair_constants<'a>(pair: &WallPair, ctx: &StageContext<'a>) -> &'a PairConstants {
@@ -701,7 +735,7 @@ fn wall_pair_forces(
     wall_poses: &[Pose],
     kin: &[Kinematics],
     bodies: &RigidBodySet,
-) -> Option<Outcome> {
+) -> Option<ContactForces> {
     let (i, w) = (pair.rod as usize, pair.wall as usize);
     let wall = &ctx.walls[w];
     let constants = wall_pair_constants(pair, ctx);
@@ -725,14 +759,15 @@ fn wall_pair_forces(
 
 fn add_wall_outcome(
     pair: &WallPair,
-    outcome: &Outcome,
+    age: u32,
+    forces: &ContactForces,
     ctx: &StageContext,
     accumulated: &mut [(Vector, Vector)],
     records: &mut Vec<ContactRecord>,
 ) {
     let rod = &ctx.rods[pair.rod as usize];
     let wall = &ctx.walls[pair.wall as usize];
-    accumulate(accumulated, pair.rod as usize, &outcome.forces, true);
+    accumulate(accumulated, pair.rod as usize, forces, true);
     records.push(ContactRecord {
         collider1: rod.handle.collider,
         collider2: wall.handle.collider,
@@ -740,8 +775,8 @@ fn add_wall_outcome(
         body2: wall.handle.body,
         rod1: pair.rod,
         other: ContactOther::Wall(pair.wall, pair.feature),
-        age: outcome.age,
-        forces: outcome.forces,
+        age,
+        forces: *forces,
     });
 }
 

@@ -10,6 +10,9 @@ use super::{crate_root, num, series, CaseReport, Check, Ctx, Row, Table};
 /// for rods too (Pongó et al. 2021, and the works they cite), and the issue's tolerance.
 pub const EXPONENT: (f64, f64) = (2.5, 0.3);
 
+/// The orifice (m) of the run-to-run and modulus checks (`examples/bulk/hopper.rs`).
+const CHECK_ORIFICE: f64 = 0.024;
+
 /// Runs the case.
 pub fn run(ctx: &Ctx) -> CaseReport {
     let mut rep = CaseReport::new(
@@ -61,15 +64,17 @@ pub fn run(ctx: &Ctx) -> CaseReport {
         .src("0.55-0.65 for spheres (Nedderman 1992)"),
     );
     let mut table = String::from(
-        "| D_o (mm) | D_o / d | D_o / rod length | W (kg/s) | ± se | rods out | window (s) | clogged | bed φ | wall (s) |\n|---:|---:|---:|---:|---:|---:|---:|:---:|---:|---:|\n",
+        "| D_o (mm) | E / E₀ | fill seed | D_o / d | D_o / rod length | W (kg/s) | ± se | rods out | window (s) | clogged | bed φ | wall (s) |\n|---:|---:|---:|---:|---:|---:|---:|---:|---:|:---:|---:|---:|\n",
     );
     let mut points = Vec::new();
     for i in 0..t.rows.len() {
         let d = t.num(i, "orifice_m");
         let w = t.num(i, "mass_rate_kg_s");
         table.push_str(&format!(
-            "| {} | {} | {} | {} | {} | {} | {}-{} | {} | {} | {} |\n",
+            "| {} | {} | {} | {} | {} | {} | {} | {} | {}-{} | {} | {} | {} |\n",
             num(d * 1e3),
+            num(t.num(i, "young_modulus_factor")),
+            num(t.num(i, "seed")),
             num(t.num(i, "orifice_over_d")),
             num(t.num(i, "orifice_over_rod_length")),
             num(w),
@@ -81,12 +86,13 @@ pub fn run(ctx: &Ctx) -> CaseReport {
             num(t.num(i, "bed_volume_fraction")),
             num(t.num(i, "wall_s")),
         ));
-        if t.text(i, "clogged") != "true" {
+        if fitted(&t, i) && t.text(i, "clogged") != "true" {
             points.push((d * 1e3, w));
         }
     }
+    sensitivity(&t, &mut rep);
     let clogged: Vec<String> = (0..t.rows.len())
-        .filter(|&i| t.text(i, "clogged") == "true")
+        .filter(|&i| fitted(&t, i) && t.text(i, "clogged") == "true")
         .map(|i| format!("{} mm", num(t.num(i, "orifice_m") * 1e3)))
         .collect();
     rep.notes.push(format!(
@@ -102,7 +108,7 @@ pub fn run(ctx: &Ctx) -> CaseReport {
     // the same fit on the rates of the runs' second half (0.2 s to the end), from the sink
     // series: how much the window, and so the flows' transients, move the exponent
     let late: Vec<(f64, f64)> = (0..t.rows.len())
-        .filter(|&i| t.text(i, "clogged") != "true")
+        .filter(|&i| fitted(&t, i) && t.text(i, "clogged") != "true")
         .filter_map(|i| {
             let d = t.num(i, "orifice_m");
             let s = Table::read(&dir.join(format!("sink_{:.1}mm.csv", d * 1e3))).ok()?;
@@ -146,7 +152,7 @@ pub fn run(ctx: &Ctx) -> CaseReport {
         .collect();
     // the discharged mass against time, one line an orifice
     let mut lines = Vec::new();
-    for i in 0..t.rows.len() {
+    for i in (0..t.rows.len()).filter(|&i| fitted(&t, i)) {
         let d = t.num(i, "orifice_m") * 1e3;
         let file = dir.join(format!("sink_{d:.1}mm.csv"));
         match Table::read(&file) {
@@ -188,6 +194,54 @@ pub fn run(ctx: &Ctx) -> CaseReport {
         ],
     );
     rep
+}
+
+/// Whether row `i` is of the fitted series: the shipped modulus, the first fill.
+fn fitted(t: &Table, i: usize) -> bool {
+    t.num(i, "young_modulus_factor") == 1.0 && t.num(i, "seed") == 1.0
+}
+
+/// At the check orifice: the second fill's rate against the first's (the run-to-run spread),
+/// and E halved and doubled on the first fill, against that spread (issue 10).
+fn sensitivity(t: &Table, rep: &mut CaseReport) {
+    let rate = |factor: f64, seed: f64| {
+        (0..t.rows.len())
+            .find(|&i| {
+                t.num(i, "young_modulus_factor") == factor
+                    && t.num(i, "seed") == seed
+                    && t.num(i, "orifice_m") == CHECK_ORIFICE
+            })
+            .map(|i| t.num(i, "mass_rate_kg_s"))
+    };
+    let (Some(first), Some(second)) = (rate(1.0, 1.0), rate(1.0, 2.0)) else {
+        return;
+    };
+    // the sample standard deviation of the two fills' rates
+    let spread = (first - second).abs() / 2f64.sqrt();
+    let mean = 0.5 * (first + second);
+    rep.push(Row::report(
+        format!(
+            "W at {} mm, fill seeds 1 and 2: sd / mean (run-to-run spread)",
+            num(CHECK_ORIFICE * 1e3)
+        ),
+        spread / mean,
+    ));
+    for factor in [0.5, 2.0] {
+        if let Some(w) = rate(factor, 1.0) {
+            rep.push(
+                Row::new(
+                    format!(
+                        "|W(E × {factor}) - W(E)| at {} mm (kg/s) within the two fills' sd",
+                        num(CHECK_ORIFICE * 1e3)
+                    ),
+                    (w - first).abs(),
+                    spread,
+                    Check::AtMost,
+                )
+                .src("issue 10: the reduced modulus must not move the result beyond its run-to-run spread"),
+            );
+        }
+    }
 }
 
 /// Least-squares slope and intercept of y against x.

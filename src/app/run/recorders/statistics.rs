@@ -4,6 +4,7 @@
 use super::super::recorder::{Frame, Recorder};
 use super::super::{RunError, RunResult};
 use super::state_of;
+use crate::contact::ContactPattern;
 use crate::pipeline::ContactOther;
 use crate::world::{ContactModel, RodWorld};
 use rapier3d_f64::geometry::ColliderHandle;
@@ -24,6 +25,9 @@ struct Tally {
 #[derive(Default)]
 pub struct Statistics {
     tally: Tally,
+    /// Contact-steps per pattern (by [`ContactPattern::index`]) not yet added to
+    /// `tally.counts`: counted by index in the per-step path, named when the tally is read.
+    pending: [u64; ContactPattern::ALL.len()],
     /// Rod of each collider (rapier's contacts name colliders).
     rod_of: HashMap<ColliderHandle, usize>,
 }
@@ -32,6 +36,21 @@ impl Statistics {
     /// Gathers over every step.
     pub fn new() -> Self {
         Self::default()
+    }
+
+    /// The tally with the pending pattern counts added to it.
+    fn settle(&mut self) -> &Tally {
+        for (pattern, count) in ContactPattern::ALL.iter().zip(&mut self.pending) {
+            if *count > 0 {
+                *self
+                    .tally
+                    .counts
+                    .entry(pattern.name().to_string())
+                    .or_default() += *count;
+                *count = 0;
+            }
+        }
+        &self.tally
     }
 
     fn touch(&mut self, frame: &Frame, a: usize, b: usize) {
@@ -107,6 +126,7 @@ impl Recorder for Statistics {
 
     fn resume(&mut self, dir: &Path, state: &serde_json::Value) -> Result<(), RunError> {
         self.tally = state_of(state, "tally", &dir.join("summary.json"))?;
+        self.pending = Default::default();
         Ok(())
     }
 
@@ -116,14 +136,7 @@ impl Recorder for Statistics {
             return Ok(());
         }
         for c in frame.world.contacts() {
-            // a look-up by &str: no key allocated per contact per step
-            let name = c.pattern().name();
-            match self.tally.counts.get_mut(name) {
-                Some(count) => *count += 1,
-                None => {
-                    self.tally.counts.insert(name.to_string(), 1);
-                }
-            }
+            self.pending[c.pattern().index()] += 1;
             self.tally.largest_overlap = self.tally.largest_overlap.max(c.forces.overlap);
             if let ContactOther::Rod(j) = c.other {
                 self.touch(frame, c.rod1 as usize, j as usize);
@@ -137,12 +150,12 @@ impl Recorder for Statistics {
     }
 
     fn flush(&mut self) -> Result<serde_json::Value, RunError> {
-        Ok(serde_json::json!({ "tally": self.tally }))
+        Ok(serde_json::json!({ "tally": self.settle() }))
     }
 
     fn finish(&mut self, frame: &Frame, result: &mut RunResult) -> Result<(), RunError> {
         let s = &mut result.summary;
-        s.contact_counts = self.tally.counts.clone();
+        s.contact_counts = self.settle().counts.clone();
         s.largest_overlap = self.tally.largest_overlap;
         s.final_positions = frame
             .world
