@@ -272,9 +272,10 @@ fn discharge(
         return Ok(None);
     };
     let series = sink_series(&out.run_dir)?;
-    let suffix = match modulus_factor {
-        f if f == 1.0 => String::new(),
-        f => format!("_e{f}"),
+    let suffix = if modulus_factor == 1.0 {
+        String::new()
+    } else {
+        format!("_e{modulus_factor}")
     };
     let sink_copy = results.join(format!("sink_{:.1}mm{suffix}.csv", orifice * 1e3));
     std::fs::create_dir_all(results).map_err(|e| e.to_string())?;
