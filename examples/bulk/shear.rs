@@ -32,22 +32,38 @@ pub struct Variant {
     pub window_start: f64,
     /// Simulated time (s).
     pub duration: f64,
+    /// Insertion seed.
+    pub seed: u64,
+    /// `young_modulus_scale` over the shipped scene's.
+    pub modulus_factor: f64,
 }
 
 impl Variant {
+    /// The folder and series name: L/D and rate, then the seed and modulus when not the
+    /// shipped ones.
     fn id(&self) -> String {
-        format!("ld{}_omega{}", self.aspect, self.omega)
+        let mut id = format!("ld{}_omega{}", self.aspect, self.omega);
+        if self.seed != 1 {
+            id.push_str(&format!("_seed{}", self.seed));
+        }
+        if self.modulus_factor != 1.0 {
+            id.push_str(&format!("_e{}", self.modulus_factor));
+        }
+        id
     }
 }
 
 /// The variants: L/D = 3 at 3 rad/s, then the shear-rate check at half the rate, then
-/// L/D = 5 and 2 (Börzsönyi's θ falls with L/D).
+/// L/D = 5 and 2 (Börzsönyi's θ falls with L/D), then at L/D = 5 (the fewest rods) a second
+/// seed (the run-to-run spread) and E doubled and halved (the modulus check).
 pub fn variants(quick: bool) -> Vec<Variant> {
     let base = Variant {
         aspect: 3.0,
         omega: 3.0,
         window_start: 0.8,
         duration: 1.8,
+        seed: 1,
+        modulus_factor: 1.0,
     };
     if quick {
         return vec![Variant {
@@ -65,6 +81,21 @@ pub fn variants(quick: bool) -> Vec<Variant> {
         },
         Variant {
             aspect: 2.0,
+            ..base
+        },
+        Variant {
+            aspect: 5.0,
+            seed: 2,
+            ..base
+        },
+        Variant {
+            aspect: 5.0,
+            modulus_factor: 2.0,
+            ..base
+        },
+        Variant {
+            aspect: 5.0,
+            modulus_factor: 0.5,
             ..base
         },
     ]
@@ -87,6 +118,14 @@ pub fn scene(base: &Value, v: &Variant) -> Result<Value, String> {
     let ins = &mut s["insert"][0];
     ins["count"] = json!((fill / rod_volume).round() as u64);
     ins["rods"]["length"] = json!(v.aspect * DIAMETER);
+    // the shipped seed and modulus left as they are (the scene, and so the run, unchanged)
+    if v.seed != 1 {
+        ins["seed"] = json!(v.seed);
+    }
+    if v.modulus_factor != 1.0 {
+        let scale = base["young_modulus_scale"].as_f64().unwrap_or(1.0);
+        s["young_modulus_scale"] = json!(scale * v.modulus_factor);
+    }
     s["measure"][0]["start"] = json!(v.window_start);
     s["duration"] = json!(v.duration);
     s["output"] = json!({ "sample_interval": 0.02, "contact_interval": v.duration, "vtk_interval": v.duration });
@@ -230,7 +269,7 @@ pub fn run(root: &Path, work: &Path, results: &Path, quick: bool) -> Result<(), 
     let length = base["walls"][0]["drum"]["length"]
         .as_f64()
         .ok_or("base: drum length")?;
-    let mut t = String::from("aspect,omega_rad_s,rods,window_start_s,window_end_s,layer_rod_frames,frames,layer_speed_m_s,flow_x,flow_z,s2,theta_deg,mean_rod_angle_deg,bulk_s2_azimuthal,bulk_mean_angle_azimuthal_deg,time_step,wall_s\n");
+    let mut t = String::from("aspect,omega_rad_s,rods,window_start_s,window_end_s,layer_rod_frames,frames,layer_speed_m_s,flow_x,flow_z,s2,theta_deg,mean_rod_angle_deg,bulk_s2_azimuthal,bulk_mean_angle_azimuthal_deg,time_step,wall_s,seed,young_modulus_factor\n");
     for v in variants(quick) {
         let s = scene(&base, &v)?;
         let rods = s["insert"][0]["count"].as_u64().unwrap_or(0);
@@ -250,7 +289,7 @@ pub fn run(root: &Path, work: &Path, results: &Path, quick: bool) -> Result<(), 
         let bulk = second_half(&out.bulk, "bulk").cloned().unwrap_or_default();
         let _ = writeln!(
             t,
-            "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{:e},{:.1}",
+            "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{:e},{:.1},{},{}",
             v.aspect,
             v.omega,
             rods,
@@ -267,7 +306,9 @@ pub fn run(root: &Path, work: &Path, results: &Path, quick: bool) -> Result<(), 
             bulk["s2"],
             bulk["mean_angle_deg"],
             out.summary["time_step"].as_f64().unwrap_or(f64::NAN),
-            out.wall_s
+            out.wall_s,
+            v.seed,
+            v.modulus_factor
         );
         eprintln!(
             "shear {}: layer {} rod-frames, S2 {:.3}, theta {:.1} deg, mean rod angle {:.1} deg, flow ({:.2}, {:.2}), wall {:.0} s",

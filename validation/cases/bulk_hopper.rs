@@ -10,7 +10,7 @@ use super::{crate_root, num, series, CaseReport, Check, Ctx, Row, Table};
 /// for rods too (Pongó et al. 2021, and the works they cite), and the issue's tolerance.
 pub const EXPONENT: (f64, f64) = (2.5, 0.3);
 
-/// The orifice (m) of the run-to-run and modulus checks (`examples/bulk/hopper.rs`).
+/// The orifice (m) of the modulus check (`examples/bulk/hopper.rs`).
 const CHECK_ORIFICE: f64 = 0.024;
 
 /// Runs the case.
@@ -64,17 +64,16 @@ pub fn run(ctx: &Ctx) -> CaseReport {
         .src("0.55-0.65 for spheres (Nedderman 1992)"),
     );
     let mut table = String::from(
-        "| D_o (mm) | E / E₀ | fill seed | D_o / d | D_o / rod length | W (kg/s) | ± se | rods out | window (s) | clogged | bed φ | wall (s) |\n|---:|---:|---:|---:|---:|---:|---:|---:|---:|:---:|---:|---:|\n",
+        "| D_o (mm) | E / E₀ | D_o / d | D_o / rod length | W (kg/s) | ± se | rods out | window (s) | clogged | bed φ | wall (s) |\n|---:|---:|---:|---:|---:|---:|---:|---:|:---:|---:|---:|\n",
     );
     let mut points = Vec::new();
     for i in 0..t.rows.len() {
         let d = t.num(i, "orifice_m");
         let w = t.num(i, "mass_rate_kg_s");
         table.push_str(&format!(
-            "| {} | {} | {} | {} | {} | {} | {} | {} | {}-{} | {} | {} | {} |\n",
+            "| {} | {} | {} | {} | {} | {} | {} | {}-{} | {} | {} | {} |\n",
             num(d * 1e3),
             num(t.num(i, "young_modulus_factor")),
-            num(t.num(i, "seed")),
             num(t.num(i, "orifice_over_d")),
             num(t.num(i, "orifice_over_rod_length")),
             num(w),
@@ -90,7 +89,7 @@ pub fn run(ctx: &Ctx) -> CaseReport {
             points.push((d * 1e3, w));
         }
     }
-    sensitivity(&t, &mut rep);
+    sensitivity(&t, &dir, &mut rep);
     let clogged: Vec<String> = (0..t.rows.len())
         .filter(|&i| fitted(&t, i) && t.text(i, "clogged") == "true")
         .map(|i| format!("{} mm", num(t.num(i, "orifice_m") * 1e3)))
@@ -196,45 +195,74 @@ pub fn run(ctx: &Ctx) -> CaseReport {
     rep
 }
 
-/// Whether row `i` is of the fitted series: the shipped modulus, the first fill.
+/// Whether row `i` is of the fitted series: the shipped modulus.
 fn fitted(t: &Table, i: usize) -> bool {
-    t.num(i, "young_modulus_factor") == 1.0 && t.num(i, "seed") == 1.0
+    t.num(i, "young_modulus_factor") == 1.0
 }
 
-/// At the check orifice: the second fill's rate against the first's (the run-to-run spread),
-/// and E halved and doubled on the first fill, against that spread (issue 10).
-fn sensitivity(t: &Table, rep: &mut CaseReport) {
-    let rate = |factor: f64, seed: f64| {
+/// Blocks of the rate window for the spread of a run's rate.
+const BLOCKS: usize = 5;
+
+/// The spread of a run's W from its own series: the window cut into [`BLOCKS`] blocks of
+/// equal time, the rate fitted in each, and the standard deviation of their mean (what an
+/// independent rerun's W would scatter by, if the blocks are independent). `None` without
+/// enough samples.
+fn rate_spread(series: &[(f64, f64)], start: f64) -> Option<f64> {
+    let window: Vec<(f64, f64)> = series.iter().copied().filter(|p| p.0 >= start).collect();
+    let (t0, t1) = (window.first()?.0, window.last()?.0);
+    let width = (t1 - t0) / BLOCKS as f64;
+    let rates: Vec<f64> = (0..BLOCKS)
+        .map(|b| {
+            let (lo, hi) = (t0 + b as f64 * width, t0 + (b + 1) as f64 * width);
+            let block: Vec<(f64, f64)> = window
+                .iter()
+                .copied()
+                .filter(|p| p.0 >= lo - 1e-12 && p.0 <= hi + 1e-12)
+                .collect();
+            (block.len() > 2).then(|| line(&block).0)
+        })
+        .collect::<Option<_>>()?;
+    let mean = rates.iter().sum::<f64>() / BLOCKS as f64;
+    let var = rates.iter().map(|r| (r - mean).powi(2)).sum::<f64>() / (BLOCKS as f64 - 1.0);
+    Some((var / BLOCKS as f64).sqrt())
+}
+
+/// At the check orifice: E doubled and halved against the run-to-run spread of W at the
+/// shipped E (issue 10), that spread estimated from the run itself ([`rate_spread`]).
+fn sensitivity(t: &Table, dir: &std::path::Path, rep: &mut CaseReport) {
+    let rate = |factor: f64| {
         (0..t.rows.len())
             .find(|&i| {
                 t.num(i, "young_modulus_factor") == factor
-                    && t.num(i, "seed") == seed
-                    && t.num(i, "orifice_m") == CHECK_ORIFICE
+                    && (t.num(i, "orifice_m") - CHECK_ORIFICE).abs() < 1e-9
             })
-            .map(|i| t.num(i, "mass_rate_kg_s"))
+            .map(|i| (t.num(i, "mass_rate_kg_s"), t.num(i, "window_start_s")))
     };
-    let (Some(first), Some(second)) = (rate(1.0, 1.0), rate(1.0, 2.0)) else {
+    let Some((w, start)) = rate(1.0) else {
         return;
     };
-    // the sample standard deviation of the two fills' rates
-    let spread = (first - second).abs() / 2f64.sqrt();
-    let mean = 0.5 * (first + second);
+    let file = dir.join(format!("sink_{:.1}mm.csv", CHECK_ORIFICE * 1e3));
+    let Some(spread) = Table::read(&file).ok().and_then(|s| {
+        let pts: Vec<(f64, f64)> = (0..s.rows.len())
+            .map(|k| (s.num(k, "time"), s.num(k, "mass")))
+            .collect();
+        rate_spread(&pts, start)
+    }) else {
+        rep.errors
+            .push(format!("{}: no rate spread", file.display()));
+        return;
+    };
+    let mm = num(CHECK_ORIFICE * 1e3);
     rep.push(Row::report(
-        format!(
-            "W at {} mm, fill seeds 1 and 2: sd / mean (run-to-run spread)",
-            num(CHECK_ORIFICE * 1e3)
-        ),
-        spread / mean,
+        format!("W at {mm} mm: run-to-run spread / W ({BLOCKS} blocks of its window)"),
+        spread / w,
     ));
     for factor in [0.5, 2.0] {
-        if let Some(w) = rate(factor, 1.0) {
+        if let Some((w_factor, _)) = rate(factor) {
             rep.push(
                 Row::new(
-                    format!(
-                        "|W(E × {factor}) - W(E)| at {} mm (kg/s) within the two fills' sd",
-                        num(CHECK_ORIFICE * 1e3)
-                    ),
-                    (w - first).abs(),
+                    format!("|W(E × {factor}) - W(E)| at {mm} mm (kg/s) within W's run-to-run spread"),
+                    (w_factor - w).abs(),
                     spread,
                     Check::AtMost,
                 )

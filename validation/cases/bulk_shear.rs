@@ -12,6 +12,48 @@ pub const SMALL_ANGLE_DEG: f64 = 25.0;
 /// Shear-rate independence: θ at two drum rates within this (degrees).
 pub const RATE_TOLERANCE_DEG: f64 = 5.0;
 
+/// Whether row `i` is a run of the shipped seed and modulus.
+fn shipped(t: &Table, i: usize) -> bool {
+    t.num(i, "seed") == 1.0 && t.num(i, "young_modulus_factor") == 1.0
+}
+
+/// At L/D = 5 and Ω = 3 rad/s: θ and S2 of a second seed (the run-to-run spread: the standard
+/// deviation of the two seeds) and of E doubled and halved against that spread (issue 10).
+fn sensitivity(t: &Table, rep: &mut CaseReport) {
+    let find = |seed: f64, factor: f64| {
+        (0..t.rows.len()).find(|&i| {
+            t.num(i, "aspect") == 5.0
+                && t.num(i, "omega_rad_s") == 3.0
+                && t.num(i, "seed") == seed
+                && t.num(i, "young_modulus_factor") == factor
+        })
+    };
+    let (Some(first), Some(second)) = (find(1.0, 1.0), find(2.0, 1.0)) else {
+        return;
+    };
+    for (name, column) in [("θ (°)", "theta_deg"), ("S2", "s2")] {
+        let (v1, v2) = (t.num(first, column), t.num(second, column));
+        let spread = (v1 - v2).abs() / 2f64.sqrt();
+        rep.push(Row::report(
+            format!("L/D = 5: {name} of seed 2 (seed 1: {})", num(v1)),
+            v2,
+        ));
+        for factor in [0.5, 2.0] {
+            if let Some(i) = find(1.0, factor) {
+                let row = Row::new(
+                    format!("L/D = 5: |{name}(E × {factor}) - {name}(E)| within the two seeds' sd"),
+                    (t.num(i, column) - v1).abs(),
+                    spread,
+                    Check::AtMost,
+                )
+                .src("issue 10: the reduced modulus must not move the result beyond its run-to-run spread");
+                // θ is the case's result; S2 is shown beside it
+                rep.push(if column == "s2" { row.info() } else { row });
+            }
+        }
+    }
+}
+
 /// Runs the case.
 pub fn run(ctx: &Ctx) -> CaseReport {
     let mut rep = CaseReport::new(
@@ -30,6 +72,9 @@ pub fn run(ctx: &Ctx) -> CaseReport {
     );
     let mut by_aspect: Vec<(f64, f64, f64)> = Vec::new();
     for i in 0..t.rows.len() {
+        if !shipped(&t, i) {
+            continue;
+        }
         let (a, w, theta, s2) = (
             t.num(i, "aspect"),
             t.num(i, "omega_rad_s"),
@@ -65,9 +110,10 @@ pub fn run(ctx: &Ctx) -> CaseReport {
             by_aspect.push((a, theta, s2));
         }
     }
+    sensitivity(&t, &mut rep);
     // the same L/D at two rates
-    for i in 0..t.rows.len() {
-        for j in 0..t.rows.len() {
+    for i in (0..t.rows.len()).filter(|&i| shipped(&t, i)) {
+        for j in (0..t.rows.len()).filter(|&j| shipped(&t, j)) {
             let same = t.num(i, "aspect") == t.num(j, "aspect");
             if same && t.num(i, "omega_rad_s") > t.num(j, "omega_rad_s") {
                 rep.push(

@@ -51,6 +51,10 @@ pub(super) struct Run {
     handle_signals: bool,
     checkpoint: Option<PathBuf>,
     last_good: Option<LastGood>,
+    /// The first step after the last one checked at which some recorder samples (0: not
+    /// known yet): the steps before it skip asking every recorder (a division each, every
+    /// step). The recorders' intervals are fixed for a run.
+    next_sample: u64,
 }
 
 fn option_error(option: &'static str, value: f64, reason: &str) -> RunError {
@@ -197,6 +201,7 @@ impl Run {
             handle_signals: options.handle_signals,
             checkpoint: None,
             last_good: None,
+            next_sample: 0,
         })
     }
 
@@ -284,6 +289,7 @@ impl Run {
             handle_signals: options.handle_signals,
             checkpoint: Some(path.to_path_buf()),
             last_good: None,
+            next_sample: 0,
         })
     }
 
@@ -363,6 +369,20 @@ impl Run {
     /// The samples due at `step` (with `end`: those of recorders that sample the last step
     /// when it is not a multiple of their interval), after the health check.
     fn sample(&mut self, step: u64, end: bool) -> Result<(), RunError> {
+        if !end && step < self.next_sample {
+            return Ok(());
+        }
+        if !end {
+            // the next multiple after `step` of every periodic recorder's interval
+            self.next_sample = self
+                .recorders
+                .iter()
+                .map(|r| r.interval())
+                .filter(|&every| every != u64::MAX && every > 0)
+                .map(|every| (step / every + 1) * every)
+                .min()
+                .unwrap_or(u64::MAX);
+        }
         let due = |r: &dyn Recorder| {
             let every = r.interval();
             let periodic = every != u64::MAX && step % every == 0;
