@@ -450,15 +450,8 @@ impl ContactStage {
                 }
             });
         for (pair, out) in pairs.iter().zip(rod_outcomes.iter()) {
-            if let Some(outcome) = out {
-                add_rod_outcome(
-                    pair,
-                    outcome.age,
-                    &outcome.forces,
-                    ctx,
-                    accumulated,
-                    records,
-                );
+            if let Some(Outcome { age, forces }) = out {
+                add_rod_outcome(pair, *age, forces, ctx, accumulated, records);
             }
         }
     }
@@ -506,15 +499,8 @@ impl ContactStage {
             });
         for (pair, (out, spring)) in pairs.iter().zip(wall_outcomes.iter()) {
             store_spring(wall_springs, ctx, pair, *spring);
-            if let Some(outcome) = out {
-                add_wall_outcome(
-                    pair,
-                    outcome.age,
-                    &outcome.forces,
-                    ctx,
-                    accumulated,
-                    records,
-                );
+            if let Some(Outcome { age, forces }) = out {
+                add_wall_outcome(pair, *age, forces, ctx, accumulated, records);
             }
         }
     }
