@@ -232,8 +232,8 @@ pub fn run(
         }
     }
     if full {
-        // E x 2 first: with two shards, the dearer run goes to the one with fewer orifices
-        for factor in [2.0, 0.5] {
+        // E x 0.5 first (the cheaper: its step is 2^0.4 longer), E x 2 after it
+        for factor in [0.5, 2.0] {
             let mut scene = discharge_scene(&base, &s, &packing, CHECK_ORIFICE)?;
             let scale = scene["young_modulus_scale"].as_f64().unwrap_or(1.0);
             scene["young_modulus_scale"] = json!(scale * factor);
