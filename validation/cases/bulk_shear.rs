@@ -31,17 +31,26 @@ fn sensitivity(t: &Table, rep: &mut CaseReport) {
     let (Some(first), Some(second)) = (find(1.0, 1.0), find(2.0, 1.0)) else {
         return;
     };
-    for (name, column) in [("θ (°)", "theta_deg"), ("S2", "s2")] {
+    if let Some(se) = frame_block_error("ld5_omega3", 0.8) {
+        rep.push(
+            Row::report(
+                "L/D = 5: θ's standard error from 5 blocks of its frames (°, seed 1)",
+                se,
+            )
+            .src("the frames' θ (not the window's director) in 5 blocks of the window: a second estimate of the run-to-run spread"),
+        );
+    }
+    for (name, unit, column) in [("θ", " (°)", "theta_deg"), ("S2", "", "s2")] {
         let (v1, v2) = (t.num(first, column), t.num(second, column));
         let spread = (v1 - v2).abs() / 2f64.sqrt();
         rep.push(Row::report(
-            format!("L/D = 5: {name} of seed 2 (seed 1: {})", num(v1)),
+            format!("L/D = 5: {name}{unit} of seed 2 (seed 1: {})", num(v1)),
             v2,
         ));
         for factor in [0.5, 2.0] {
             if let Some(i) = find(1.0, factor) {
                 let row = Row::new(
-                    format!("L/D = 5: |{name}(E × {factor}) - {name}(E)| within the two seeds' sd"),
+                    format!("L/D = 5: |{name}(E × {factor}) - {name}(E)|{unit} within the two seeds' sd"),
                     (t.num(i, column) - v1).abs(),
                     spread,
                     Check::AtMost,
@@ -52,6 +61,30 @@ fn sensitivity(t: &Table, rep: &mut CaseReport) {
             }
         }
     }
+}
+
+/// The standard error of the mean frame θ of run `id` from `start` (s) on: its frames in 5
+/// equal blocks, the sd of the block means over √5.
+fn frame_block_error(id: &str, start: f64) -> Option<f64> {
+    let file = crate_root().join(format!("validation/bulk_shear/series_{id}.csv"));
+    let s = Table::read(&file).ok()?;
+    let theta: Vec<f64> = (0..s.rows.len())
+        .filter(|&i| s.num(i, "time_s") >= start - 1e-9)
+        .map(|i| s.num(i, "theta_deg"))
+        .filter(|t| t.is_finite())
+        .collect();
+    let per_block = theta.len() / 5;
+    if per_block < 2 {
+        return None;
+    }
+    let means: Vec<f64> = theta
+        .chunks_exact(per_block)
+        .take(5)
+        .map(|c| c.iter().sum::<f64>() / per_block as f64)
+        .collect();
+    let mean = means.iter().sum::<f64>() / 5.0;
+    let var = means.iter().map(|m| (m - mean).powi(2)).sum::<f64>() / 4.0;
+    Some((var / 5.0).sqrt())
 }
 
 /// Runs the case.
