@@ -34,9 +34,6 @@ pub struct Size {
     pub orifices: &'static [f64],
     /// Insertion seed.
     pub seed: u64,
-    /// Longest discharge run (s): each runs until about 40% of its rods are out, within
-    /// 0.25 s and this.
-    pub longest: f64,
 }
 
 /// The size run by default (what fits a session on 2 shared cores), and the full size.
@@ -47,7 +44,6 @@ pub fn size(quick: bool, full: bool) -> Size {
             width: 0.02,
             orifices: &[0.008, 0.012],
             seed: 1,
-            longest: 0.35,
         }
     } else if full {
         Size {
@@ -55,7 +51,6 @@ pub fn size(quick: bool, full: bool) -> Size {
             width: 0.06,
             orifices: &[0.018, 0.021, 0.024, 0.027, 0.030],
             seed: 1,
-            longest: 0.35,
         }
     } else {
         Size {
@@ -63,7 +58,6 @@ pub fn size(quick: bool, full: bool) -> Size {
             width: 0.048,
             orifices: &[0.015, 0.018, 0.021, 0.024],
             seed: 1,
-            longest: 0.35,
         }
     }
 }
@@ -123,9 +117,9 @@ pub fn discharge_scene(
     let quarter = 0.25 * s.width;
     v["measure"][0]["region"] =
         json!({ "box": { "min": [-quarter, -quarter, 0.005], "max": [quarter, quarter, 0.025] } });
-    // the steady window: until about 40% of the rods are out, 0.25 s at least
+    // the steady window: until about 40% of the rods are out, 0.25 s at least, 0.35 s at most
     let rods_per_s = rate_estimate(orifice) / rod_mass();
-    let t = (WINDOW_START + 0.4 * s.count as f64 / rods_per_s).clamp(0.25, s.longest);
+    let t = (WINDOW_START + 0.4 * s.count as f64 / rods_per_s).clamp(0.25, 0.35);
     v["duration"] = json!(t);
     v["output"] = json!({ "sample_interval": t, "contact_interval": t, "vtk_interval": t });
     v["name"] = json!(format!("silo discharge, orifice {:.0} mm", orifice * 1e3));

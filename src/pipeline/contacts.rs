@@ -627,7 +627,6 @@ fn evaluate(
     rolling: Option<RollingAxis>,
     state: &mut ContactState,
 ) -> Option<ContactForces> {
-    let age = state.steps;
     let forces = contact_forces(
         contact,
         body1,
@@ -639,7 +638,7 @@ fn evaluate(
     );
     // tested, not moved out and back in: each move of the forces is a copy
     match &forces {
-        Some(_) => state.steps = age.saturating_add(1),
+        Some(_) => state.steps = state.steps.saturating_add(1),
         None => *state = ContactState::default(),
     }
     forces

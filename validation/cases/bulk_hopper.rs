@@ -4,14 +4,11 @@
 //! (`validation/bulk_hopper/results.csv` and `fit.json`, made by
 //! `target/release/examples/bulk hopper`, see `docs/bulk.md`).
 
-use super::{crate_root, num, series, CaseReport, Check, Ctx, Row, Table};
+use super::{crate_root, mean_sd, num, series, CaseReport, Check, Ctx, Row, Table};
 
 /// The exponent of Beverloo's law for a circular orifice in 3-D (Beverloo et al. 1961), found
 /// for rods too (Pongó et al. 2021, and the works they cite), and the issue's tolerance.
 pub const EXPONENT: (f64, f64) = (2.5, 0.3);
-
-/// The orifice (m) of the modulus check (`examples/bulk/hopper.rs`).
-const CHECK_ORIFICE: f64 = 0.024;
 
 /// Runs the case.
 pub fn run(ctx: &Ctx) -> CaseReport {
@@ -222,26 +219,30 @@ fn rate_spread(series: &[(f64, f64)], start: f64) -> Option<f64> {
             (block.len() > 2).then(|| line(&block).0)
         })
         .collect::<Option<_>>()?;
-    let mean = rates.iter().sum::<f64>() / BLOCKS as f64;
-    let var = rates.iter().map(|r| (r - mean).powi(2)).sum::<f64>() / (BLOCKS as f64 - 1.0);
-    Some((var / BLOCKS as f64).sqrt())
+    Some(mean_sd(&rates).1 / (BLOCKS as f64).sqrt())
 }
 
-/// At the check orifice: E doubled and halved against the run-to-run spread of W at the
-/// shipped E (issue 10), that spread estimated from the run itself ([`rate_spread`]).
+/// At the orifice of the runs off the shipped modulus: E doubled and halved against the
+/// run-to-run spread of W at the shipped E (issue 10), that spread estimated from the run
+/// itself ([`rate_spread`]).
 fn sensitivity(t: &Table, dir: &std::path::Path, rep: &mut CaseReport) {
+    let Some(check_orifice) = (0..t.rows.len())
+        .find(|&i| !fitted(t, i))
+        .map(|i| t.num(i, "orifice_m"))
+    else {
+        return;
+    };
     let rate = |factor: f64| {
         (0..t.rows.len())
             .find(|&i| {
-                t.num(i, "young_modulus_factor") == factor
-                    && (t.num(i, "orifice_m") - CHECK_ORIFICE).abs() < 1e-9
+                t.num(i, "young_modulus_factor") == factor && t.num(i, "orifice_m") == check_orifice
             })
             .map(|i| (t.num(i, "mass_rate_kg_s"), t.num(i, "window_start_s")))
     };
     let Some((w, start)) = rate(1.0) else {
         return;
     };
-    let file = dir.join(format!("sink_{:.1}mm.csv", CHECK_ORIFICE * 1e3));
+    let file = dir.join(format!("sink_{:.1}mm.csv", check_orifice * 1e3));
     let Some(spread) = Table::read(&file).ok().and_then(|s| {
         let pts: Vec<(f64, f64)> = (0..s.rows.len())
             .map(|k| (s.num(k, "time"), s.num(k, "mass")))
@@ -252,7 +253,7 @@ fn sensitivity(t: &Table, dir: &std::path::Path, rep: &mut CaseReport) {
             .push(format!("{}: no rate spread", file.display()));
         return;
     };
-    let mm = num(CHECK_ORIFICE * 1e3);
+    let mm = num(check_orifice * 1e3);
     rep.push(Row::report(
         format!("W at {mm} mm: run-to-run spread / W ({BLOCKS} blocks of its window)"),
         spread / w,

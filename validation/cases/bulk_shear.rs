@@ -4,7 +4,7 @@
 //! of the long run (`validation/bulk_shear/results.csv`, made by
 //! `target/release/examples/bulk shear`, see `docs/bulk.md`).
 
-use super::{crate_root, num, series, CaseReport, Check, Ctx, Row, Table};
+use super::{crate_root, mean_sd, num, series, CaseReport, Check, Ctx, Row, Table};
 
 /// "Small": the largest θ Börzsönyi et al. report over their particles (L/d from about 2 to 12;
 /// about 20° for the shortest, under 10° for the longest), as the bound for L/D >= 2.
@@ -34,7 +34,7 @@ fn sensitivity(t: &Table, rep: &mut CaseReport) {
     if let Some(se) = frame_block_error("ld5_omega3", 0.8) {
         rep.push(
             Row::report(
-                "L/D = 5: θ's standard error from 5 blocks of its frames (°, seed 1)",
+                format!("L/D = 5: θ's standard error from {BLOCKS} blocks of its frames (°, seed 1)"),
                 se,
             )
             .src("the frames' θ (not the window's director) in 5 blocks of the window: a second estimate of the run-to-run spread"),
@@ -42,7 +42,7 @@ fn sensitivity(t: &Table, rep: &mut CaseReport) {
     }
     for (name, unit, column) in [("θ", " (°)", "theta_deg"), ("S2", "", "s2")] {
         let (v1, v2) = (t.num(first, column), t.num(second, column));
-        let spread = (v1 - v2).abs() / 2f64.sqrt();
+        let spread = mean_sd(&[v1, v2]).1;
         rep.push(Row::report(
             format!("L/D = 5: {name}{unit} of seed 2 (seed 1: {})", num(v1)),
             v2,
@@ -63,8 +63,11 @@ fn sensitivity(t: &Table, rep: &mut CaseReport) {
     }
 }
 
-/// The standard error of the mean frame θ of run `id` from `start` (s) on: its frames in 5
-/// equal blocks, the sd of the block means over √5.
+/// Blocks of a run's frames for the standard error of its mean θ.
+const BLOCKS: usize = 5;
+
+/// The standard error of the mean frame θ of run `id` from `start` (s) on: its frames in
+/// [`BLOCKS`] equal blocks, the sd of the block means over √[`BLOCKS`].
 fn frame_block_error(id: &str, start: f64) -> Option<f64> {
     let file = crate_root().join(format!("validation/bulk_shear/series_{id}.csv"));
     let s = Table::read(&file).ok()?;
@@ -73,18 +76,16 @@ fn frame_block_error(id: &str, start: f64) -> Option<f64> {
         .map(|i| s.num(i, "theta_deg"))
         .filter(|t| t.is_finite())
         .collect();
-    let per_block = theta.len() / 5;
+    let per_block = theta.len() / BLOCKS;
     if per_block < 2 {
         return None;
     }
     let means: Vec<f64> = theta
         .chunks_exact(per_block)
-        .take(5)
-        .map(|c| c.iter().sum::<f64>() / per_block as f64)
+        .take(BLOCKS)
+        .map(|c| mean_sd(c).0)
         .collect();
-    let mean = means.iter().sum::<f64>() / 5.0;
-    let var = means.iter().map(|m| (m - mean).powi(2)).sum::<f64>() / 4.0;
-    Some((var / 5.0).sqrt())
+    Some(mean_sd(&means).1 / (BLOCKS as f64).sqrt())
 }
 
 /// Runs the case.
