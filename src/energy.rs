@@ -57,8 +57,9 @@
 //! the sum). Rods inserted or removed bring or take their energy: the ledger counts it as
 //! [`EnergyBalance::inserted`] and [`EnergyBalance::removed`].
 
+use crate::contact::Kinematics;
 use crate::pipeline::{ContactOther, ContactRecord};
-use rapier3d_f64::dynamics::{RigidBody, RigidBodySet};
+use rapier3d_f64::dynamics::RigidBody;
 use rapier3d_f64::math::Vector;
 
 /// The energy terms of a DEM world at one instant (J). Stored and dissipated energies are
@@ -287,11 +288,11 @@ impl EnergyLedger {
     }
 
     /// Takes in one step's contacts (computed at the positions of time [`Self::time`]
-    /// after the call) and step `dt` (s). `bodies` gives the velocities of moving walls.
+    /// after the call) and step `dt` (s). `walls` gives the walls' velocities, by index.
     pub(crate) fn record_step(
         &mut self,
         contacts: &[ContactRecord],
-        bodies: &RigidBodySet,
+        walls: &[Kinematics],
         dt: f64,
     ) {
         if self.steps > 0 {
@@ -305,11 +306,12 @@ impl EnergyLedger {
             rates.normal += f.normal_dissipation;
             rates.tangential += f.tangential_power;
             rates.rolling += f.rolling_power;
-            if let (ContactOther::Wall(..), Some(wall)) = (c.other, c.body2) {
-                if let Some(body) = bodies.get(wall).filter(|b| moves(b)) {
+            if let ContactOther::Wall(w, _) = c.other {
+                let wall = &walls[w as usize];
+                if moves(wall) {
                     // The rods gain F·v - τ₂·ω of the wall: the contact's power on both
                     // bodies is what the law dissipates and stores, from relative motion.
-                    rates.walls += f.force.dot(body.linvel()) - f.torque2.dot(body.angvel());
+                    rates.walls += f.force.dot(wall.linvel) - f.torque2.dot(wall.angvel);
                 }
             }
         }
@@ -347,9 +349,9 @@ impl EnergyLedger {
     }
 }
 
-/// Whether a non-dynamic body moves (a kinematic wall).
-fn moves(body: &RigidBody) -> bool {
-    !body.is_dynamic() && (body.linvel() != Vector::ZERO || body.angvel() != Vector::ZERO)
+/// Whether a wall moves (a kinematic wall; a wall is never a free body).
+fn moves(wall: &Kinematics) -> bool {
+    wall.inv_mass == 0.0 && (wall.linvel != Vector::ZERO || wall.angvel != Vector::ZERO)
 }
 
 /// The kinetic energy (J) and mass moment `m x_n` (kg m) of a free rod at the positions'

@@ -118,6 +118,11 @@ pub struct ImpactLog {
     seen: Vec<(u64, f64)>,
     #[serde(skip)]
     index: HashMap<u64, usize, BuildHasherDefault<PairHasher>>,
+    /// For the k-th contact of the last step, the slot it went to: a pair in contact keeps its
+    /// place in the step's list, so this finds its slot without a hash lookup (checked by the
+    /// key, the index decides otherwise).
+    #[serde(skip)]
+    hints: Vec<usize>,
     finished: Vec<Impact>,
     step: u64,
 }
@@ -133,31 +138,23 @@ impl ImpactLog {
     /// in contact are finished.
     pub fn record(&mut self, time: f64, dt: f64, contacts: &[ContactRecord]) {
         self.step += 1;
-        for c in contacts {
+        if self.hints.len() < contacts.len() {
+            self.hints.resize(contacts.len(), usize::MAX);
+        }
+        for (k, c) in contacts.iter().enumerate() {
             let other = match c.other {
                 ContactOther::Rod(j) => Partner::Rod(j),
                 ContactOther::Wall(w, _) => Partner::Wall(w),
             };
             let f = &c.forces;
-            let slot = *self.index.entry(key(c.rod1, other)).or_insert_with(|| {
-                self.open.push(Impact {
-                    rod: c.rod1,
-                    other,
-                    start: time,
-                    end: time,
-                    steps: 0,
-                    duration: 0.0,
-                    patterns: PatternSet::default(),
-                    impact_speed: f.approach_speed,
-                    rebound_speed: -f.approach_speed,
-                    peak_normal_force: 0.0,
-                    peak_time: time,
-                    peak_overlap: 0.0,
-                    ended: false,
-                });
-                self.seen.push((0, 0.0));
-                self.open.len() - 1
-            });
+            let hinted = self
+                .open
+                .get(self.hints[k])
+                .is_some_and(|o| o.rod == c.rod1 && o.other == other);
+            if !hinted {
+                self.hints[k] = self.slot(c.rod1, other, time, f.approach_speed);
+            }
+            let slot = self.hints[k];
             let impact = &mut self.open[slot];
             let seen = &mut self.seen[slot];
             if seen.0 == self.step {
@@ -186,6 +183,30 @@ impl ImpactLog {
                 self.close(i, true);
             }
         }
+    }
+
+    /// The slot of the pair's open impact, opened now (at `time`, approaching at
+    /// `approach_speed`) if it has none.
+    fn slot(&mut self, rod: u32, other: Partner, time: f64, approach_speed: f64) -> usize {
+        *self.index.entry(key(rod, other)).or_insert_with(|| {
+            self.open.push(Impact {
+                rod,
+                other,
+                start: time,
+                end: time,
+                steps: 0,
+                duration: 0.0,
+                patterns: PatternSet::default(),
+                impact_speed: approach_speed,
+                rebound_speed: -approach_speed,
+                peak_normal_force: 0.0,
+                peak_time: time,
+                peak_overlap: 0.0,
+                ended: false,
+            });
+            self.seen.push((0, 0.0));
+            self.open.len() - 1
+        })
     }
 
     /// Moves open impact `i` to the finished ones.
@@ -248,6 +269,7 @@ impl From<LogState> for ImpactLog {
             open: s.open,
             seen: s.seen,
             index,
+            hints: Vec::new(),
             finished: s.finished,
             step: s.step,
         }

@@ -469,7 +469,15 @@ fn carry_states<P, K: Ord>(
 /// `built`: a bound on every point of the axis (see the module doc).
 #[inline]
 pub fn end_displacement_sq(now: &[Vector; 2], built: &[Vector; 2]) -> f64 {
-    (now[0] - built[0])
-        .length_squared()
-        .max((now[1] - built[1]).length_squared())
+    let (first, second) = (
+        (now[0] - built[0]).length_squared(),
+        (now[1] - built[1]).length_squared(),
+    );
+    // a plain comparison, not `f64::max`: its NaN rule is a chain of four instructions on
+    // the per-rod pass's critical path (a NaN end is caught by the run's guards)
+    if second > first {
+        second
+    } else {
+        first
+    }
 }

@@ -206,6 +206,10 @@ struct Spots {
     count: usize,
     line_force: f64,
     energy: f64,
+    /// The force-weighted contact point the offsets are from (m).
+    point: Vector,
+    /// The spots' elastic forces summed (N).
+    total: f64,
 }
 
 /// Elastic force of a line contact whose stiffness per unit length is that of length
@@ -227,12 +231,9 @@ fn line_elastic(law: LineLaw, line: &LinePart, e_star: f64) -> (f64, f64) {
 }
 
 /// The loaded spots of a contact, their elastic forces and damping factors, with offsets
-/// from the force-weighted contact point (returned).
-fn spots(contact: &Contact, law: LineLaw, pair: &PairConstants) -> (Spots, Vector) {
-    let mut s = Spots {
-        normal: [contact.normal; 4],
-        ..Spots::default()
-    };
+/// from the force-weighted contact point, into `s` (fresh: [`Spots::on`]). Filled in place,
+/// not returned: it is large, and returning it is a copy in the per-contact path.
+fn load_spots(s: &mut Spots, contact: &Contact, law: LineLaw, pair: &PairConstants) {
     let mut points = [Vector::ZERO; 4];
     let e_star = pair.e_star;
     if let Some(line) = &contact.line {
@@ -300,7 +301,18 @@ fn spots(contact: &Contact, law: LineLaw, pair: &PairConstants) -> (Spots, Vecto
             *o = *p - point;
         }
     }
-    (s, point)
+    s.point = point;
+    s.total = total;
+}
+
+impl Spots {
+    /// No spots yet, on the contact's normal.
+    fn on(normal: Vector) -> Self {
+        Spots {
+            normal: [normal; 4],
+            ..Spots::default()
+        }
+    }
 }
 
 /// The forces of one contact of body 1 on body 2, updating the contact's `state`; `None` if
@@ -315,8 +327,9 @@ pub fn contact_forces(
     state: &mut ContactState,
 ) -> Option<ContactForces> {
     let n = contact.normal;
-    let (spots, point) = spots(contact, settings.line_law, pair);
-    let total: f64 = spots.elastic[..spots.count].iter().sum();
+    let mut spots = Spots::on(n);
+    load_spots(&mut spots, contact, settings.line_law, pair);
+    let (point, total) = (spots.point, spots.total);
     if total <= 0.0 {
         return None;
     }
@@ -365,10 +378,18 @@ pub fn contact_forces(
 
     let slip_velocity = v - n * v.dot(n);
     let slip_now = v_now - n * v_now.dot(n);
-    let direction = [slip_velocity, rotate_into_plane(state.tangential_force, n)]
-        .into_iter()
-        .find(|d| d.length_squared() > 0.0)
-        .map_or_else(|| super::geometry::any_perpendicular(n), Vector::normalize);
+    // the slip's direction, else the spring's (turned into the plane only when needed: a
+    // square root and a division), else any
+    let direction = if slip_velocity.length_squared() > 0.0 {
+        slip_velocity.normalize()
+    } else {
+        let spring = rotate_into_plane(state.tangential_force, n);
+        if spring.length_squared() > 0.0 {
+            spring.normalize()
+        } else {
+            super::geometry::any_perpendicular(n)
+        }
+    };
     let inv_tangential =
         b1.inv_effective_mass(point, direction) + b2.inv_effective_mass(point, direction);
     let slip = Slip {

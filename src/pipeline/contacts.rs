@@ -52,6 +52,8 @@ pub(crate) struct ContactStage {
     movable: Vec<bool>,
     present: Vec<bool>,
     wall_poses: Vec<Pose>,
+    /// Each wall's kinematics for this step (its body's, or immovable at its pose).
+    wall_kinematics: Vec<Kinematics>,
     wall_moved: Vec<f64>,
     rod_candidates: Vec<(u32, u32)>,
     wall_candidates: Vec<(u32, u32)>,
@@ -108,6 +110,12 @@ impl ContactStage {
         self.previous_velocity[i]
     }
 
+    /// Each wall's kinematics as the last call read them (a moving wall's velocities, for the
+    /// energy ledger's wall work).
+    pub fn wall_kinematics(&self) -> &[Kinematics] {
+        &self.wall_kinematics
+    }
+
     /// Takes rod `index` out: it is absent from the next list build (forced now) and from the
     /// last step's records.
     pub fn remove_rod(&mut self, index: usize) {
@@ -139,7 +147,7 @@ impl ContactStage {
             self.wall_springs.resize(cells, f64::NAN);
         }
         self.read_rods(ctx.rods, bodies);
-        self.read_walls(&mut *ctx.walls, colliders);
+        self.read_walls(&mut *ctx.walls, colliders, bodies);
         if self.list.skin() != skin {
             self.list.set_skin(skin);
         }
@@ -208,7 +216,11 @@ impl ContactStage {
                     axis.axis = pose.rotation * Vector::Z;
                     let ends = [axis.point(-axis.half_length), axis.point(axis.half_length)];
                     if let Some(built) = built {
-                        largest_sq = largest_sq.max(end_displacement_sq(&ends, &built[i]));
+                        // not `f64::max` (see `end_displacement_sq`)
+                        let moved = end_displacement_sq(&ends, &built[i]);
+                        if moved > largest_sq {
+                            largest_sq = moved;
+                        }
                     }
                     self.ends[i] = ends;
                     self.velocity_now[i] = (rb.linvel(), rb.angvel());
@@ -224,8 +236,15 @@ impl ContactStage {
         self.largest_end_displacement_sq = largest_sq;
     }
 
-    fn read_walls(&mut self, walls: &mut [WallEntry], colliders: &ColliderSet) {
+    fn read_walls(
+        &mut self,
+        walls: &mut [WallEntry],
+        colliders: &ColliderSet,
+        bodies: &RigidBodySet,
+    ) {
         self.wall_poses.resize(walls.len(), Pose::IDENTITY);
+        self.wall_kinematics
+            .resize(walls.len(), Kinematics::immovable(Vector::ZERO));
         self.wall_moved.resize(walls.len(), 0.0);
         for (k, wall) in walls.iter_mut().enumerate() {
             let pose = colliders
@@ -236,6 +255,11 @@ impl ContactStage {
                 wall.world_pose = Some(pose);
             }
             self.wall_poses[k] = pose;
+            // once a step, not once a contact
+            self.wall_kinematics[k] = match wall.handle.body.and_then(|b| bodies.get(b)) {
+                Some(body) => kinematics(body, (body.linvel(), body.angvel())),
+                None => Kinematics::immovable(pose.translation),
+            };
             self.wall_moved[k] = if pose == wall.built_pose {
                 0.0
             } else {
@@ -360,7 +384,7 @@ impl ContactStage {
             previous_velocity,
             accumulated,
             present,
-            wall_poses,
+            wall_kinematics,
             kinematics: kin,
             kinematics_step: kin_step,
             step,
@@ -371,11 +395,12 @@ impl ContactStage {
             let i = pair.rod as usize;
             let mut spring =
                 wall_springs[i * ctx.materials + ctx.walls[pair.wall as usize].material.0];
-            let touch = wall_pair_touch(pair, ctx, axes, present, &mut spring);
-            let Some(contact) = &touch else {
+            let mut touch = wall_pair_touch(pair, ctx, axes, present);
+            let Some(contact) = &mut touch else {
                 pair.state = ContactState::default();
                 continue;
             };
+            set_wall_spring(contact, pair, ctx, &mut spring);
             if !cache_kinematics(
                 kin,
                 kin_step,
@@ -388,7 +413,7 @@ impl ContactStage {
                 continue;
             }
             let age = pair.state.steps;
-            let forces = wall_pair_forces(pair, contact, ctx, axes, wall_poses, kin, bodies);
+            let forces = wall_pair_forces(pair, contact, ctx, axes, wall_kinematics, kin);
             store_spring(wall_springs, ctx, pair, spring);
             if let Some(forces) = &forces {
                 add_wall_outcome(pair, age, forces, ctx, accumulated, records);
@@ -466,7 +491,7 @@ impl ContactStage {
             axes,
             accumulated,
             present,
-            wall_poses,
+            wall_kinematics,
             kinematics: kin,
             kinematics_step: kin_step,
             step,
@@ -477,7 +502,7 @@ impl ContactStage {
         let pairs = list.wall_pairs_mut();
         wall_outcomes.resize(pairs.len(), (None, f64::NAN));
         let (axes, present, kin, kin_step, step) = (&*axes, &*present, &*kin, &*kin_step, *step);
-        let (springs, poses) = (&*wall_springs, &*wall_poses);
+        let (springs, walls) = (&*wall_springs, &*wall_kinematics);
         pairs
             .par_iter_mut()
             .zip(wall_outcomes.par_iter_mut())
@@ -487,13 +512,14 @@ impl ContactStage {
                 let i = pair.rod as usize;
                 let mut spring =
                     springs[i * ctx.materials + ctx.walls[pair.wall as usize].material.0];
-                let Some(contact) = wall_pair_touch(pair, ctx, axes, present, &mut spring) else {
+                let Some(mut contact) = wall_pair_touch(pair, ctx, axes, present) else {
                     pair.state = ContactState::default();
                     return;
                 };
+                set_wall_spring(&mut contact, pair, ctx, &mut spring);
                 if kin_step[i] == step {
                     let age = pair.state.steps;
-                    let forces = wall_pair_forces(pair, &contact, ctx, axes, poses, kin, bodies);
+                    let forces = wall_pair_forces(pair, &contact, ctx, axes, walls, kin);
                     *out = (forces.map(|forces| Outcome { age, forces }), spring);
                 }
             });
@@ -667,16 +693,14 @@ fn add_rod_outcome(
     });
 }
 
-/// What a listed rod touches a wall's feature with, if it does. `spring` is the line spring
-/// per unit length, the cached value or NaN: left as the one the line used (computed now if
-/// it was NaN). The contact is returned alone (no tuple around it): it is large, and moving it
-/// is a copy in the per-contact path.
+/// What a listed rod touches a wall's feature with, if it does, with its line's spring
+/// (see [`set_wall_spring`]). The contact is returned as the geometry made it, never moved
+/// in between: it is large, and each move is a copy in the per-contact path.
 fn wall_pair_touch(
     pair: &WallPair,
     ctx: &StageContext,
     axes: &[RodAxis],
     present: &[bool],
-    spring: &mut f64,
 ) -> Option<crate::contact::Contact> {
     let i = pair.rod as usize;
     if !present[i] {
@@ -684,16 +708,26 @@ fn wall_pair_touch(
     }
     let constants = wall_pair_constants(pair, ctx);
     let width = line_fit_half_width(axes[i].radius, constants.e_star, ctx.settings.line_law);
-    let wall = &ctx.walls[pair.wall as usize];
-    // changed in place, never moved out of the Option: each move is a copy
-    let mut touch = wall.world.contact(pair.feature, &axes[i], width);
-    if let Some(line) = touch.as_mut().and_then(|c| c.line.as_mut()) {
+    ctx.walls[pair.wall as usize]
+        .world
+        .contact(pair.feature, &axes[i], width)
+}
+
+/// Gives a wall contact's line its spring per unit length. `spring` is the cached value or
+/// NaN: left as the one the line used (computed now if it was NaN).
+fn set_wall_spring(
+    touch: &mut crate::contact::Contact,
+    pair: &WallPair,
+    ctx: &StageContext,
+    spring: &mut f64,
+) {
+    if let Some(line) = touch.line.as_mut() {
         if spring.is_nan() {
-            *spring = wall_line_spring(ctx.settings.line_law, line, constants.e_star);
+            let e_star = wall_pair_constants(pair, ctx).e_star;
+            *spring = wall_line_spring(ctx.settings.line_law, line, e_star);
         }
         line.spring_per_length = Some(*spring);
     }
-    touch
 }
 
 fn wall_pair_constants<'a>(pair: &WallPair, ctx: &StageContext<'a>) -> &'a PairConstants {
@@ -717,24 +751,18 @@ fn wall_pair_forces(
     contact: &crate::contact::Contact,
     ctx: &StageContext,
     axes: &[RodAxis],
-    wall_poses: &[Pose],
+    walls: &[Kinematics],
     kin: &[Kinematics],
-    bodies: &RigidBodySet,
 ) -> Option<ContactForces> {
-    let (i, w) = (pair.rod as usize, pair.wall as usize);
-    let wall = &ctx.walls[w];
+    let i = pair.rod as usize;
     let constants = wall_pair_constants(pair, ctx);
-    let kw = match wall.handle.body.and_then(|b| bodies.get(b)) {
-        Some(body) => kinematics(body, (body.linvel(), body.angvel())),
-        None => Kinematics::immovable(wall_poses[w].translation),
-    };
     let rolling = (constants.rolling_friction > 0.0)
         .then(|| RollingAxis::of(axes[i].axis, None, contact.normal, axes[i].radius))
         .flatten();
     evaluate(
         contact,
         &kin[i],
-        &kw,
+        &walls[pair.wall as usize],
         constants,
         ctx,
         rolling,

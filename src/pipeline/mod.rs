@@ -722,7 +722,7 @@ impl DemPipeline {
         self.stage
             .run(ctx, skin, source, proxies, bodies, colliders, narrow_phase);
         self.ledger
-            .record_step(&self.stage.records, bodies, params.dt);
+            .record_step(&self.stage.records, self.stage.wall_kinematics(), params.dt);
     }
 
     /// The energy ledger: dissipation and wall work integrated over the steps.

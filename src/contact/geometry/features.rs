@@ -250,6 +250,10 @@ fn clip((lo, hi): (f64, f64), c0: f64, c1: f64, open: bool) -> Option<(f64, f64)
     if c1 == 0.0 {
         return keep(c0).then_some((lo, hi));
     }
+    if c0 + lo * c1 > 0.0 && c0 + hi * c1 > 0.0 {
+        // both ends well on the kept side (a rod inside a face): nothing to cut, no division
+        return Some((lo, hi));
+    }
     let root = -c0 / c1;
     let (lo, hi) = if c1 > 0.0 {
         (lo.max(root), hi)
