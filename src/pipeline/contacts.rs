@@ -706,8 +706,14 @@ fn wall_pair_touch(
     if !present[i] {
         return None;
     }
-    let constants = wall_pair_constants(pair, ctx);
-    let width = line_fit_half_width(axes[i].radius, constants.e_star, ctx.settings.line_law);
+    // only an edge's line needs the fitted law's width (a square root and a division)
+    let width = match pair.feature {
+        crate::wall::Feature::Edge(_) => {
+            let e_star = wall_pair_constants(pair, ctx).e_star;
+            line_fit_half_width(axes[i].radius, e_star, ctx.settings.line_law)
+        }
+        _ => 0.0,
+    };
     ctx.walls[pair.wall as usize]
         .world
         .contact(pair.feature, &axes[i], width)

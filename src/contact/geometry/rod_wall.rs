@@ -111,7 +111,13 @@ pub fn rod_face_contact(rod: &RodAxis, face: &Face) -> Option<Contact> {
         // twice and the force is continuous as the end crosses the side. A side shared with a
         // coplanar neighbour has no edge beyond: the neighbour takes the whole cap as the end
         // crosses, so there is no fade.
-        let weight = smoothstep(face.fade_distance(end) / cap_patch(r));
+        let (fade, patch) = (face.fade_distance(end), cap_patch(r));
+        // a whole patch inside: weight 1 without the division (`fade / patch` >= 1 there)
+        let weight = if fade >= patch {
+            1.0
+        } else {
+            smoothstep(fade / patch)
+        };
         if depth > 0.0 && weight > 0.0 {
             *part = Some(PointPart {
                 point: deepest + normal * (0.5 * depth),
