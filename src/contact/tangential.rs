@@ -91,6 +91,7 @@ pub fn coulomb_tangential(slip: &Slip) -> TangentialForce {
 
 /// The Mindlin spring with history (see the module doc): updates `spring` (the elastic force
 /// on body 1, N) for stiffness `stiffness` (N/m) and damping ratio `damping_ratio`.
+#[inline]
 pub fn mindlin_tangential(
     slip: &Slip,
     spring: &mut Vector,

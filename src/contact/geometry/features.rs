@@ -125,6 +125,7 @@ impl Face {
 
     /// The stretch `[lo, hi]` of the rod's axis parameters (within `[-L/2, L/2]`) whose points
     /// project into the polygon, or `None`.
+    #[inline]
     pub fn clip(&self, rod: &RodAxis) -> Option<(f64, f64)> {
         let mut range = (-rod.half_length, rod.half_length);
         for e in self.sides() {
@@ -176,6 +177,7 @@ impl Edge {
     }
 
     /// The stretch of the rod's axis parameters in this edge's region, or `None`.
+    #[inline]
     pub fn clip(&self, rod: &RodAxis) -> Option<(f64, f64)> {
         let range = (-rod.half_length, rod.half_length);
         let range = clip_half_line(range, rod, self.start, self.direction)?;
@@ -220,6 +222,7 @@ impl Vertex {
 
     /// The stretch of the rod's axis parameters in this vertex's region (beyond the vertex
     /// along every edge), or `None`.
+    #[inline]
     pub fn clip(&self, rod: &RodAxis) -> Option<(f64, f64)> {
         let mut range = (-rod.half_length, rod.half_length);
         for d in &self.away[..self.edges] {
