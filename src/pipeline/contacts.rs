@@ -41,9 +41,6 @@ pub(crate) struct ContactStage {
     /// Each rod's velocities as this call read them (with its pose, in one pass over the
     /// bodies); they become `previous_velocity` at the end of the call.
     velocity_now: Vec<(Vector, Vector)>,
-    /// Each rod's axis end points as this call read them (m): for the list's rebuild test and
-    /// the proxies' sync.
-    ends: Vec<[Vector; 2]>,
     /// The largest squared displacement of a present rod's axis end since the list's last
     /// build (m²), measured by `read_rods`; infinite when the list must be rebuilt anyway.
     largest_end_displacement_sq: f64,
@@ -76,8 +73,6 @@ pub(crate) struct ContactStage {
 impl ContactStage {
     /// Makes room for one more rod.
     pub fn add_rod(&mut self, axis: RodAxis, velocity: (Vector, Vector)) {
-        self.ends
-            .push([axis.point(-axis.half_length), axis.point(axis.half_length)]);
         self.axes.push(axis);
         self.previous_velocity.push(velocity);
         self.velocity_now.push(velocity);
@@ -87,8 +82,7 @@ impl ContactStage {
         self.present.push(true);
         self.kinematics.push(Kinematics::immovable(Vector::ZERO));
         self.kinematics_step.push(u64::MAX);
-        self.proxies
-            .add_rod([axis.point(-axis.half_length), axis.point(axis.half_length)]);
+        self.proxies.add_rod(axis.ends());
     }
 
     /// What rod `i` carries from one step to the next besides its body: its velocities at
@@ -146,7 +140,7 @@ impl ContactStage {
             self.wall_springs.clear();
             self.wall_springs.resize(cells, f64::NAN);
         }
-        self.read_rods(ctx.rods, bodies);
+        self.read_rods(ctx.rods, bodies, use_proxies.then_some(0.5 * skin));
         self.read_walls(&mut *ctx.walls, colliders, bodies);
         if self.list.skin() != skin {
             self.list.set_skin(skin);
@@ -159,7 +153,6 @@ impl ContactStage {
                     axes: &self.axes,
                     movable: &self.movable,
                     present: &self.present,
-                    ends: &self.ends,
                 };
                 self.list.rebuild_from(
                     &rods,
@@ -189,8 +182,7 @@ impl ContactStage {
                     reach,
                 );
             }
-            self.proxies
-                .sync(ctx.rods, &self.ends, bodies, colliders, half);
+            self.proxies.sync(ctx.rods, &self.axes, bodies, colliders);
         }
         self.rod_contacts(&ctx, bodies);
         self.wall_contacts(&ctx, bodies);
@@ -199,8 +191,15 @@ impl ContactStage {
 
     /// Reads every rod's pose and velocities, and measures on the way the largest squared
     /// displacement of an axis end since the list's last build (infinite if the list must be
-    /// rebuilt anyway), so that the rebuild test needs no pass of its own.
-    fn read_rods(&mut self, rods: &[RodEntry], bodies: &RigidBodySet) {
+    /// rebuilt anyway), so that the rebuild test needs no pass of its own; with
+    /// `proxy_tolerance` (m), notes the proxies that have fallen further behind than that for
+    /// the sync, for the same reason.
+    fn read_rods(
+        &mut self,
+        rods: &[RodEntry],
+        bodies: &RigidBodySet,
+        proxy_tolerance: Option<f64>,
+    ) {
         let built = self.list.built_ends(rods.len());
         let mut largest_sq = if built.is_some() {
             0.0f64
@@ -214,7 +213,9 @@ impl ContactStage {
                     let axis = &mut self.axes[i];
                     axis.center = pose.translation;
                     axis.axis = pose.rotation * Vector::Z;
-                    let ends = [axis.point(-axis.half_length), axis.point(axis.half_length)];
+                    // the ends are not kept: the rebuild and the proxies take them from the
+                    // axes (the same expression, the same bits), which saves a store a rod
+                    let ends = axis.ends();
                     if let Some(built) = built {
                         // not `f64::max` (see `end_displacement_sq`)
                         let moved = end_displacement_sq(&ends, &built[i]);
@@ -222,7 +223,9 @@ impl ContactStage {
                             largest_sq = moved;
                         }
                     }
-                    self.ends[i] = ends;
+                    if let Some(tolerance) = proxy_tolerance {
+                        self.proxies.note(i, &ends, tolerance);
+                    }
                     self.velocity_now[i] = (rb.linvel(), rb.angvel());
                     self.movable[i] = rb.is_dynamic();
                     self.present[i] = true;
@@ -283,7 +286,6 @@ impl ContactStage {
             axes: &self.axes,
             movable: &self.movable,
             present: &self.present,
-            ends: &self.ends,
         };
         let moved = self.wall_moved.iter().copied().fold(0.0, f64::max);
         if self

@@ -15,6 +15,7 @@
 //! them as in any rapier app. The body carries the rod's mass, so attaching and detaching do
 //! not change it.
 
+use crate::contact::geometry::RodAxis;
 use crate::neighbors::NeighborList;
 use crate::pipeline::RodEntry;
 use crate::registry::Registry;
@@ -45,6 +46,10 @@ pub(crate) struct Proxies {
     attached: Vec<bool>,
     /// Each proxy's axis end points when it was last moved.
     synced: Vec<[Vector; 2]>,
+    /// The rods found (by [`Proxies::note`], in the pass that reads the poses) to have moved
+    /// more than the tolerance from their proxies this step, in index order; room for every
+    /// rod is reserved, so noting never allocates.
+    pending: Vec<u32>,
     /// The app's colliders that can move, and their boxes at the last check.
     moving: Vec<(ColliderHandle, Aabb)>,
     /// How many colliders the set held at the last check.
@@ -58,6 +63,8 @@ impl Proxies {
     pub fn add_rod(&mut self, ends: [Vector; 2]) {
         self.attached.push(false);
         self.synced.push(ends);
+        self.pending
+            .reserve(self.synced.len().saturating_sub(self.pending.len()));
         self.near.push(false);
         self.known_colliders = usize::MAX; // re-check at the next step
     }
@@ -67,24 +74,36 @@ impl Proxies {
         self.attached[i]
     }
 
-    /// Moves every proxy whose rod has moved more than `tolerance` (m) since it was last moved.
+    /// Notes rod `i` for [`Proxies::sync`] if its proxy is detached and its axis ends `now`
+    /// are more than `tolerance` (m) from the proxy's. Called for each rod by the pass that
+    /// reads the poses, so that the sync needs no pass over the rods of its own.
+    #[inline]
+    pub fn note(&mut self, i: usize, now: &[Vector; 2], tolerance: f64) {
+        if self.attached[i] {
+            return;
+        }
+        let limit = tolerance * tolerance;
+        let was = self.synced[i];
+        if (now[0] - was[0]).length_squared() <= limit
+            && (now[1] - was[1]).length_squared() <= limit
+        {
+            return;
+        }
+        self.pending.push(i as u32);
+    }
+
+    /// Moves the proxies of the rods noted this step (those still detached: an attachment
+    /// may have changed since) to their bodies' poses, and forgets the notes.
     pub fn sync(
         &mut self,
         rods: &[RodEntry],
-        ends: &[[Vector; 2]],
+        axes: &[RodAxis],
         bodies: &RigidBodySet,
         colliders: &mut ColliderSet,
-        tolerance: f64,
     ) {
-        let limit = tolerance * tolerance;
-        for (i, &now) in ends.iter().enumerate() {
+        for &i in &self.pending {
+            let i = i as usize;
             if self.attached[i] {
-                continue;
-            }
-            let was = self.synced[i];
-            if (now[0] - was[0]).length_squared() <= limit
-                && (now[1] - was[1]).length_squared() <= limit
-            {
                 continue;
             }
             let (Some(rb), Some(co)) = (
@@ -94,8 +113,9 @@ impl Proxies {
                 continue;
             };
             co.set_position(*rb.position());
-            self.synced[i] = now;
+            self.synced[i] = axes[i].ends();
         }
+        self.pending.clear();
     }
 
     /// Whether the app's colliders changed enough since the last check that attachments must
