@@ -84,6 +84,9 @@ pub struct RodsView<'a> {
     pub movable: &'a [bool],
     /// Whether each rod is in the scene (removed rods keep their index).
     pub present: &'a [bool],
+    /// Each rod's axis end points `[point(-h), point(h)]` (m), computed once a step with the
+    /// axes (the rebuild test and the rods' proxies both read them).
+    pub ends: &'a [[Vector; 2]],
 }
 
 /// The neighbour list (see the module doc).
@@ -225,13 +228,13 @@ impl NeighborList {
     /// Whether the displacement bound requires a rebuild now, given how far (m) the wall that
     /// moved most has moved since the last build.
     pub fn needs_rebuild(&self, rods: &RodsView, wall_moved: f64) -> bool {
-        let Some(built) = self.built_ends(rods.axes.len()) else {
+        let Some(built) = self.built_ends(rods.ends.len()) else {
             return true;
         };
         let mut largest_sq = 0.0f64;
-        for ((axis, built), present) in rods.axes.iter().zip(built).zip(rods.present) {
+        for ((now, built), present) in rods.ends.iter().zip(built).zip(rods.present) {
             if *present {
-                largest_sq = largest_sq.max(end_displacement_sq(&axis.ends(), built));
+                largest_sq = largest_sq.max(end_displacement_sq(now, built));
             }
         }
         self.needs_rebuild_after(largest_sq, wall_moved)
@@ -314,7 +317,7 @@ impl NeighborList {
             |p| &mut p.state,
         );
         self.built_ends.clear();
-        self.built_ends.extend(rods.axes.iter().map(RodAxis::ends));
+        self.built_ends.extend_from_slice(rods.ends);
         self.stale = false;
         self.builds += 1;
     }

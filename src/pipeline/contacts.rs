@@ -41,6 +41,9 @@ pub(crate) struct ContactStage {
     /// Each rod's velocities as this call read them (with its pose, in one pass over the
     /// bodies); they become `previous_velocity` at the end of the call.
     velocity_now: Vec<(Vector, Vector)>,
+    /// Each rod's axis end points as this call read them (m): for the list's rebuild test and
+    /// the proxies' sync.
+    ends: Vec<[Vector; 2]>,
     /// The largest squared displacement of a present rod's axis end since the list's last
     /// build (m²), measured by `read_rods`; infinite when the list must be rebuilt anyway.
     largest_end_displacement_sq: f64,
@@ -73,6 +76,8 @@ pub(crate) struct ContactStage {
 impl ContactStage {
     /// Makes room for one more rod.
     pub fn add_rod(&mut self, axis: RodAxis, velocity: (Vector, Vector)) {
+        self.ends
+            .push([axis.point(-axis.half_length), axis.point(axis.half_length)]);
         self.axes.push(axis);
         self.previous_velocity.push(velocity);
         self.velocity_now.push(velocity);
@@ -82,7 +87,8 @@ impl ContactStage {
         self.present.push(true);
         self.kinematics.push(Kinematics::immovable(Vector::ZERO));
         self.kinematics_step.push(u64::MAX);
-        self.proxies.add_rod(axis.ends());
+        self.proxies
+            .add_rod([axis.point(-axis.half_length), axis.point(axis.half_length)]);
     }
 
     /// What rod `i` carries from one step to the next besides its body: its velocities at
@@ -153,6 +159,7 @@ impl ContactStage {
                     axes: &self.axes,
                     movable: &self.movable,
                     present: &self.present,
+                    ends: &self.ends,
                 };
                 self.list.rebuild_from(
                     &rods,
@@ -182,7 +189,7 @@ impl ContactStage {
                     reach,
                 );
             }
-            self.proxies.sync(ctx.rods, &self.axes, bodies, colliders);
+            self.proxies.sync(ctx.rods, &self.ends, bodies, colliders);
         }
         self.rod_contacts(&ctx, bodies);
         self.wall_contacts(&ctx, bodies);
@@ -213,9 +220,7 @@ impl ContactStage {
                     let axis = &mut self.axes[i];
                     axis.center = pose.translation;
                     axis.axis = pose.rotation * Vector::Z;
-                    // the ends are not kept: the rebuild and the proxies take them from the
-                    // axes (the same expression, the same bits), which saves a store a rod
-                    let ends = axis.ends();
+                    let ends = [axis.point(-axis.half_length), axis.point(axis.half_length)];
                     if let Some(built) = built {
                         // not `f64::max` (see `end_displacement_sq`)
                         let moved = end_displacement_sq(&ends, &built[i]);
@@ -226,6 +231,7 @@ impl ContactStage {
                     if let Some(tolerance) = proxy_tolerance {
                         self.proxies.note(i, &ends, tolerance);
                     }
+                    self.ends[i] = ends;
                     self.velocity_now[i] = (rb.linvel(), rb.angvel());
                     self.movable[i] = rb.is_dynamic();
                     self.present[i] = true;
@@ -286,6 +292,7 @@ impl ContactStage {
             axes: &self.axes,
             movable: &self.movable,
             present: &self.present,
+            ends: &self.ends,
         };
         let moved = self.wall_moved.iter().copied().fold(0.0, f64::max);
         if self

@@ -15,7 +15,6 @@
 //! them as in any rapier app. The body carries the rod's mass, so attaching and detaching do
 //! not change it.
 
-use crate::contact::geometry::RodAxis;
 use crate::neighbors::NeighborList;
 use crate::pipeline::RodEntry;
 use crate::registry::Registry;
@@ -97,7 +96,7 @@ impl Proxies {
     pub fn sync(
         &mut self,
         rods: &[RodEntry],
-        axes: &[RodAxis],
+        ends: &[[Vector; 2]],
         bodies: &RigidBodySet,
         colliders: &mut ColliderSet,
     ) {
@@ -113,7 +112,7 @@ impl Proxies {
                 continue;
             };
             co.set_position(*rb.position());
-            self.synced[i] = axes[i].ends();
+            self.synced[i] = ends[i];
         }
         self.pending.clear();
     }

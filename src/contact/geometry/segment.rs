@@ -22,12 +22,6 @@ impl RodAxis {
     pub fn point(&self, s: f64) -> Vector {
         self.center + self.axis * s
     }
-
-    /// The axis's two end points (m), at `-L/2` and `L/2`.
-    #[inline]
-    pub fn ends(&self) -> [Vector; 2] {
-        [self.point(-self.half_length), self.point(self.half_length)]
-    }
 }
 
 /// Below this `sin²` of the angle between two axes the segments count as parallel for the
