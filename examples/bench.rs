@@ -23,6 +23,11 @@
 //! `cargo run --release --example bench -- --parallel [--reps N] N...` times the contact stage
 //! serial against parallel (rayon's pool, all cores; `RAYON_NUM_THREADS` sets it) on the
 //! same worlds, interleaved, for the gas and the packed bed.
+//!
+//! `cargo run --release --example bench -- --profile gas|bed|packed|rest N STEPS [limit|rapier]`
+//! steps one scene of N rods for a profiler and prints its time a step; `limit` steps its bodies
+//! without colliders instead, `rapier` rapier's step alone in the DEM's world (no DEM stage
+//! between the steps).
 
 use rapier_rods::prelude::*;
 use std::time::Instant;
@@ -249,8 +254,8 @@ fn main() {
     let mut sizes = Vec::new();
     let mut args = std::env::args().skip(1);
     if std::env::args().nth(1).as_deref() == Some("--profile") {
-        // `--profile gas|bed|packed|rest N STEPS [limit|disable|speeds]`: one scene stepped,
-        // for a profiler
+        // `--profile gas|bed|packed|rest N STEPS [limit|rapier|disable|speeds]`: one scene
+        // stepped, for a profiler
         let a: Vec<String> = std::env::args().skip(2).collect();
         let (n, steps) = (a[1].parse().unwrap_or(1000), a[2].parse().unwrap_or(1000));
         let mut w = match a[0].as_str() {
@@ -269,6 +274,21 @@ fn main() {
             for h in handles {
                 w.physics.colliders[h].set_enabled(false);
             }
+        }
+        if a.get(3).map(String::as_str) == Some("rapier") {
+            // rapier's step alone in the DEM's world (colliders, proxies and all), after a few
+            // full steps: against `limit`, what the rods' colliders cost rapier; against the
+            // rapier column of a full run, what the DEM stage between its steps costs it
+            for _ in 0..10 {
+                w.step();
+            }
+            let start = Instant::now();
+            for _ in 0..steps {
+                w.physics.step_with_events(&w.dem.hooks(), &());
+            }
+            let per_step = start.elapsed().as_secs_f64() / steps as f64;
+            println!("{} µs/step (rapier alone, DEM world)", per_step * 1e6);
+            return;
         }
         if a.get(3).map(String::as_str) == Some("speeds") {
             for k in 0..steps {
