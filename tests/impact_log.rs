@@ -159,3 +159,86 @@ fn a_resting_rod_is_one_open_contact_and_bodies_apart_leave_nothing() {
         "{rest:?}"
     );
 }
+
+/// One step's record of a contact of rod `rod1` with `other`, pushing with `normal_force` (N).
+fn record(rod1: u32, other: ContactOther, normal_force: f64) -> ContactRecord {
+    let zero = Vector::ZERO;
+    ContactRecord {
+        collider1: ColliderHandle::invalid(),
+        collider2: ColliderHandle::invalid(),
+        body1: RigidBodyHandle::invalid(),
+        body2: None,
+        rod1,
+        other,
+        age: 0,
+        forces: rapier_rods::contact::ContactForces {
+            pattern: ContactPattern::CapCap,
+            normal: Vector::Z,
+            overlap: 1e-6,
+            contact_length: 0.0,
+            point: zero,
+            normal_force,
+            line_force: 0.0,
+            tangential_force: zero,
+            rolling_torque: zero,
+            force: Vector::Z * normal_force,
+            torque1: zero,
+            torque2: zero,
+            approach_speed: 0.0,
+            normal_mass: 1.0,
+            elastic_energy: 0.0,
+            tangential_energy: 0.0,
+            rolling_energy: 0.0,
+            normal_dissipation: 0.0,
+            tangential_dissipation: 0.0,
+            tangential_power: 0.0,
+            rolling_power: 0.0,
+        },
+    }
+}
+
+#[test]
+fn pairs_that_change_places_in_a_step_s_list_keep_their_own_records() {
+    // The log finds a lasting pair's record from its place in the last step's list; pairs that
+    // swap places, one that leaves and one that comes back must each still get only their own
+    // steps and forces. Expected values by hand from the four steps below.
+    let rods = ContactOther::Rod(1);
+    let wall = ContactOther::Wall(0, rapier_rods::wall::Feature::Face(2));
+    let edge = ContactOther::Wall(0, rapier_rods::wall::Feature::Edge(5));
+    let dt = 1e-3;
+    let steps = [
+        vec![record(0, rods, 1.0), record(2, wall, 5.0)],
+        // swapped, and the wall pair touches with a second feature of the same wall
+        vec![
+            record(2, wall, 7.0),
+            record(2, edge, 1.5),
+            record(0, rods, 2.0),
+        ],
+        vec![record(0, rods, 3.0)],
+        vec![record(2, wall, 4.0), record(0, rods, 0.5)],
+    ];
+    let mut log = ImpactLog::new();
+    for (k, contacts) in steps.iter().enumerate() {
+        log.record(k as f64 * dt, dt, contacts);
+    }
+    let impacts = log.into_impacts();
+    let find = |rod: u32, other: Partner, start: f64| {
+        impacts
+            .iter()
+            .find(|i| i.rod == rod && i.other == other && i.start == start)
+            .unwrap_or_else(|| panic!("no record of rod {rod} with {other} from {start}"))
+    };
+    let pair = find(0, Partner::Rod(1), 0.0);
+    assert_eq!((pair.steps, pair.ended), (4, false));
+    assert_eq!((pair.peak_normal_force, pair.peak_time), (3.0, 2.0 * dt));
+    // the face and the edge of one wall are one contact of the rod with the wall: 8.5 N
+    let first = find(2, Partner::Wall(0), 0.0);
+    assert_eq!((first.steps, first.ended, first.end), (2, true, dt));
+    assert_eq!((first.peak_normal_force, first.peak_time), (8.5, dt));
+    let again = find(2, Partner::Wall(0), 3.0 * dt);
+    assert_eq!(
+        (again.steps, again.ended, again.peak_normal_force),
+        (1, false, 4.0)
+    );
+    assert_eq!(impacts.len(), 3);
+}

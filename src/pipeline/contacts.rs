@@ -702,9 +702,9 @@ fn add_rod_outcome(
     });
 }
 
-/// What a listed rod touches a wall's feature with, if it does, with its line's spring
-/// (see [`set_wall_spring`]). The contact is returned as the geometry made it, never moved
-/// in between: it is large, and each move is a copy in the per-contact path.
+/// What a listed rod touches a wall's feature with, if it does (its line's spring is given
+/// by [`set_wall_spring`]). The contact is returned as the geometry made it, never moved in
+/// between: it is large, and each move is a copy in the per-contact path.
 fn wall_pair_touch(
     pair: &WallPair,
     ctx: &StageContext,
