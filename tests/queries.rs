@@ -74,3 +74,85 @@ fn a_ray_cast_hits_a_sliding_rod_where_it_is() {
     assert!(travelled > 100.0 * skin, "slid only {travelled} m");
     assert!(checks >= 20);
 }
+
+/// Distance (m) between the axis ends of a rod of half-length `h` at poses `a` and `b`.
+fn ends_apart(a: &Pose, b: &Pose, h: f64) -> f64 {
+    let ends = |p: &Pose| {
+        let axis = p.rotation * Vector::Z;
+        [p.translation - axis * h, p.translation + axis * h]
+    };
+    let (ea, eb) = (ends(a), ends(b));
+    (ea[0] - eb[0]).length().max((ea[1] - eb[1]).length())
+}
+
+#[test]
+fn no_proxy_of_a_gas_falls_more_than_half_the_skin_behind_its_rod() {
+    // 125 rods flying and spinning in a closed box, far from any app collider: every collider
+    // is a proxy. The proxies are moved in batches, but none may lag its rod by more than the
+    // tolerance (half the skin) plus the step's own travel, checked after every step.
+    let mut materials = MaterialSet::new();
+    let soft = materials
+        .insert("soft", Material::new(1e7, 0.3, 1000.0).unwrap())
+        .unwrap();
+    materials
+        .set_default_pair(PairProperties::new(0.3, 0.9))
+        .unwrap();
+    let mut w = RodWorld::new(materials);
+    for axis in [Vector::X, Vector::Y, Vector::Z] {
+        for side in [-1.0, 1.0] {
+            // a plane 5 cm from the centre, facing it
+            w.insert_wall(WallBuilder::plane(axis * (0.05 * side), -axis * side, soft))
+                .unwrap();
+        }
+    }
+    let mut seed = 7u64;
+    let mut next = || {
+        seed = seed
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        (seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+    };
+    let mut rods = Vec::new();
+    for i in 0..125 {
+        let (x, y, z) = ((i % 5) as f64, ((i / 5) % 5) as f64, (i / 25) as f64);
+        let at = Vector::new(x - 2.0, y - 2.0, z - 2.0) * 0.016;
+        let axis = Vector::new(next(), next(), next()).normalize();
+        let v = Vector::new(next(), next(), next()) * 2.0;
+        let spin = Vector::new(next(), next(), next()) * 200.0;
+        let h = w
+            .insert_rod(
+                RodBuilder::new(R, L, soft)
+                    .translation(at)
+                    .axis(axis)
+                    .linvel(v)
+                    .angvel(spin),
+            )
+            .unwrap();
+        rods.push(h);
+    }
+    w.use_auto_time_step().unwrap();
+    let (skin, dt) = (w.dem.skin(), w.time_step());
+    let mut largest: f64 = 0.0;
+    for _ in 0..3000 {
+        w.step();
+        for h in &rods {
+            let body = &w.physics.bodies[h.body];
+            // what a rod's end travels in one step: the lag is measured before it
+            let travel = (body.linvel().length() + body.angvel().length() * 0.5 * L) * dt;
+            let collider = w.physics.colliders[h.collider].position();
+            let lag = ends_apart(collider, body.position(), 0.5 * L);
+            assert!(
+                lag <= 0.5 * skin + travel + 1e-12,
+                "a proxy lags its rod by {lag} m (tolerance {} m, a step's travel {travel} m)",
+                0.5 * skin
+            );
+            largest = largest.max(lag / (0.5 * skin));
+        }
+    }
+    // the rods did leave their proxies behind, up to the tolerance, and stayed in the box
+    assert!(largest > 0.5, "largest lag only {largest} of the tolerance");
+    for h in &rods {
+        let c = w.physics.bodies[h.body].translation();
+        assert!(c.abs().max_element() < 0.05, "a rod left the box: {c:?}");
+    }
+}

@@ -5,8 +5,10 @@
 //! updates its broad-phase leaf: about a quarter of a 1000-rod step when nothing else needs
 //! the rods' colliders (measured, `examples/bench.rs`). So a rod's collider is a **proxy**
 //! while the rod is far from every collider that is not the DEM's: a parentless collider that
-//! the DEM moves to the rod only when the rod's axis ends have moved more than the tolerance
-//! (half the skin) from it, in collision groups that make no pair with anything. Rapier's
+//! the DEM moves to the rod only when some proxy's rod has moved its axis ends more than the
+//! tolerance (half the skin) from it, and then with every proxy more than half the tolerance
+//! behind (in batches: each step in which any collider moves costs rapier a broad-phase
+//! pass), in collision groups that make no pair with anything. Rapier's
 //! queries (ray casts, shape casts, intersection tests, which ignore collision groups unless
 //! the query sets them) see the rod within that tolerance. A rod that comes within reach of
 //! one of the app's own colliders (checked at every neighbour-list build, and whenever such a
@@ -46,9 +48,12 @@ pub(crate) struct Proxies {
     /// Each proxy's axis end points when it was last moved.
     synced: Vec<[Vector; 2]>,
     /// The rods found (by [`Proxies::note`], in the pass that reads the poses) to have moved
-    /// more than the tolerance from their proxies this step, in index order; room for every
-    /// rod is reserved, so noting never allocates.
+    /// more than half the tolerance from their proxies this step, in index order; room for
+    /// every rod is reserved, so noting never allocates.
     pending: Vec<u32>,
+    /// Whether one of them has moved more than the whole tolerance: the noted proxies are
+    /// moved this step.
+    due: bool,
     /// The app's colliders that can move, and their boxes at the last check.
     moving: Vec<(ColliderHandle, Aabb)>,
     /// How many colliders the set held at the last check.
@@ -74,25 +79,39 @@ impl Proxies {
     }
 
     /// Notes rod `i` for [`Proxies::sync`] if its proxy is detached and its axis ends `now`
-    /// are more than `tolerance` (m) from the proxy's. Called for each rod by the pass that
-    /// reads the poses, so that the sync needs no pass over the rods of its own.
+    /// are more than half of `tolerance` (m) from the proxy's, and makes the sync due if
+    /// they are more than the whole of it. Called for each rod by the pass that reads the
+    /// poses, so that the sync needs no pass over the rods of its own.
     #[inline]
     pub fn note(&mut self, i: usize, now: &[Vector; 2], tolerance: f64) {
         if self.attached[i] {
             return;
         }
-        let limit = tolerance * tolerance;
         let was = self.synced[i];
-        if (now[0] - was[0]).length_squared() <= limit
-            && (now[1] - was[1]).length_squared() <= limit
-        {
+        let lag = (
+            (now[0] - was[0]).length_squared(),
+            (now[1] - was[1]).length_squared(),
+        );
+        let half_sq = 0.25 * tolerance * tolerance;
+        if lag.0 <= half_sq && lag.1 <= half_sq {
             return;
         }
         self.pending.push(i as u32);
+        let limit = tolerance * tolerance;
+        if !(lag.0 <= limit && lag.1 <= limit) {
+            self.due = true;
+        }
     }
 
-    /// Moves the proxies of the rods noted this step (those still detached: an attachment
-    /// may have changed since) to their bodies' poses, and forgets the notes.
+    /// On a step where a proxy has fallen more than the tolerance behind, moves every noted
+    /// proxy (more than half of it behind; those still detached: an attachment may have
+    /// changed since) to its body's pose; forgets the notes.
+    ///
+    /// In batches because every step in which any collider moves costs rapier a broad-phase
+    /// pass whatever the number moved (measured on the 1000-rod gas of `examples/bench.rs`,
+    /// about 2 moves a step: 5 µs of rapier's 113 µs step). Moving at half the tolerance the
+    /// proxies that are due soon makes the next due step at least half the tolerance of
+    /// travel away, and no proxy is ever more than the tolerance behind, as before.
     pub fn sync(
         &mut self,
         rods: &[RodEntry],
@@ -100,6 +119,10 @@ impl Proxies {
         bodies: &RigidBodySet,
         colliders: &mut ColliderSet,
     ) {
+        if !std::mem::take(&mut self.due) {
+            self.pending.clear();
+            return;
+        }
         for &i in &self.pending {
             let i = i as usize;
             if self.attached[i] {
