@@ -3,7 +3,7 @@
 //! here allocates once its buffers are warm.
 
 use super::{CandidateSource, ContactOther, ContactRecord, RodEntry, WallEntry};
-use crate::contact::geometry::{rod_rod_contact_with, RodAxis};
+use crate::contact::geometry::{rod_rod_contact, RodAxis};
 use crate::contact::stiffness::line_fit_half_width;
 use crate::contact::{
     contact_forces, ContactForces, ContactState, Kinematics, LawSettings, PairConstants,
@@ -604,11 +604,13 @@ fn rod_pair_touch(
     if !(present[i] && present[j]) || (a.center - b.center).length_squared() >= reach * reach {
         return None;
     }
-    let width = || {
-        let e_star = rod_pair_constants(pair, ctx).e_star;
-        line_fit_half_width(reduced_radius(a, b), e_star, ctx.settings.line_law)
-    };
-    rod_rod_contact_with(a, b, ctx.settings.junctions, width)
+    let constants = rod_pair_constants(pair, ctx);
+    let width = line_fit_half_width(
+        reduced_radius(a, b),
+        constants.e_star,
+        ctx.settings.line_law,
+    );
+    rod_rod_contact(a, b, ctx.settings.junctions, width)
 }
 
 /// `r₁ r₂ / (r₁ + r₂)` (m).

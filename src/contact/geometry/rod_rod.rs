@@ -49,26 +49,9 @@ pub fn rod_rod_contact(
     junctions: Junctions,
     line_half_width: f64,
 ) -> Option<Contact> {
-    rod_rod_contact_with(a, b, junctions, || line_half_width)
-}
-
-/// [`rod_rod_contact`] with the line's smallest half-width computed only if a line is
-/// considered: for the fitted law it is a square root and a division, wasted on the listed
-/// pairs that do not touch.
-pub fn rod_rod_contact_with(
-    a: &RodAxis,
-    b: &RodAxis,
-    junctions: Junctions,
-    line_half_width: impl FnOnce() -> f64,
-) -> Option<Contact> {
     let (s, t) = closest_axis_parameters(a, b);
     let (pa, pb) = (a.point(s), b.point(t));
     let gap = pa - pb;
-    let reach = a.radius + b.radius;
-    if gap.length_squared() >= reach * reach {
-        // apart: decided without the square root
-        return None;
-    }
     let distance = gap.length();
     let overlap = a.radius + b.radius - distance;
     if overlap <= 0.0 {
@@ -175,7 +158,7 @@ pub fn rod_rod_contact_with(
         if stretch > 0.0 {
             if let Some(part) = line_part(a, b, lo, hi, s, normal, reduced) {
                 let peak = part.1;
-                let half_width = (2.0 * reduced * peak).sqrt().max(line_half_width());
+                let half_width = (2.0 * reduced * peak).sqrt().max(line_half_width);
                 validity = line_validity(part.0.profile.loaded_length, half_width);
                 if validity > 0.0 {
                     line = Some(LinePart {
