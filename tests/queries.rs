@@ -8,17 +8,23 @@ use rapier_rods::prelude::*;
 const R: f64 = 2e-3;
 const L: f64 = 20e-3;
 
-#[test]
-fn a_ray_cast_hits_a_sliding_rod_where_it_is() {
+/// A world of one soft material (E = 10 MPa, ν = 0.3, 1000 kg/m³) whose pairs have `friction`
+/// and `restitution`.
+fn soft_world(friction: f64, restitution: f64) -> (RodWorld, MaterialId) {
     let mut materials = MaterialSet::new();
     let soft = materials
         .insert("soft", Material::new(1e7, 0.3, 1000.0).unwrap())
         .unwrap();
-    // frictionless, so that it slides the whole way
     materials
-        .set_default_pair(PairProperties::new(0.0, 0.5))
+        .set_default_pair(PairProperties::new(friction, restitution))
         .unwrap();
-    let mut w = RodWorld::new(materials);
+    (RodWorld::new(materials), soft)
+}
+
+#[test]
+fn a_ray_cast_hits_a_sliding_rod_where_it_is() {
+    // frictionless, so that it slides the whole way
+    let (mut w, soft) = soft_world(0.0, 0.5);
     w.set_gravity(Vector::new(0.0, 0.0, -9.81)).unwrap();
     w.insert_wall(WallBuilder::plane(Vector::ZERO, Vector::Z, soft))
         .unwrap();
@@ -90,14 +96,7 @@ fn no_proxy_of_a_gas_falls_more_than_half_the_skin_behind_its_rod() {
     // 125 rods flying and spinning in a closed box, far from any app collider: every collider
     // is a proxy. The proxies are moved in batches, but none may lag its rod by more than the
     // tolerance (half the skin) plus the step's own travel, checked after every step.
-    let mut materials = MaterialSet::new();
-    let soft = materials
-        .insert("soft", Material::new(1e7, 0.3, 1000.0).unwrap())
-        .unwrap();
-    materials
-        .set_default_pair(PairProperties::new(0.3, 0.9))
-        .unwrap();
-    let mut w = RodWorld::new(materials);
+    let (mut w, soft) = soft_world(0.3, 0.9);
     for axis in [Vector::X, Vector::Y, Vector::Z] {
         for side in [-1.0, 1.0] {
             // a plane 5 cm from the centre, facing it

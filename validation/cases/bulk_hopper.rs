@@ -4,7 +4,9 @@
 //! (`validation/bulk_hopper/results.csv` and `fit.json`, made by
 //! `target/release/examples/bulk hopper`, see `docs/bulk.md`).
 
-use super::{crate_root, mean_sd, num, series, CaseReport, Check, Ctx, Row, Table};
+use super::{
+    block_standard_error, crate_root, num, series, CaseReport, Check, Ctx, Row, Table, BLOCKS,
+};
 
 /// The exponent of Beverloo's law for a circular orifice in 3-D (Beverloo et al. 1961), found
 /// for rods too (Pongó et al. 2021, and the works they cite), and the tolerance.
@@ -197,9 +199,6 @@ fn fitted(t: &Table, i: usize) -> bool {
     t.num(i, "young_modulus_factor") == 1.0
 }
 
-/// Blocks of the rate window for the spread of a run's rate.
-const BLOCKS: usize = 5;
-
 /// The spread of a run's W from its own series: the window cut into [`BLOCKS`] blocks of
 /// equal time, the rate fitted in each, and the standard deviation of their mean (what an
 /// independent rerun's W would scatter by, if the blocks are independent). `None` without
@@ -219,7 +218,7 @@ fn rate_spread(series: &[(f64, f64)], start: f64) -> Option<f64> {
             (block.len() > 2).then(|| line(&block).0)
         })
         .collect::<Option<_>>()?;
-    Some(mean_sd(&rates).1 / (BLOCKS as f64).sqrt())
+    Some(block_standard_error(&rates))
 }
 
 /// At the orifice of the runs off the shipped modulus: E doubled and halved against the

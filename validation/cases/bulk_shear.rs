@@ -4,7 +4,10 @@
 //! of the long run (`validation/bulk_shear/results.csv`, made by
 //! `target/release/examples/bulk shear`, see `docs/bulk.md`).
 
-use super::{crate_root, mean_sd, num, series, CaseReport, Check, Ctx, Row, Table};
+use super::{
+    block_standard_error, crate_root, mean_sd, num, series, CaseReport, Check, Ctx, Row, Table,
+    BLOCKS,
+};
 
 /// "Small": the largest θ Börzsönyi et al. report over their particles (L/d from about 2 to 12;
 /// about 20° for the shortest, under 10° for the longest), as the bound for L/D >= 2.
@@ -31,13 +34,13 @@ fn sensitivity(t: &Table, rep: &mut CaseReport) {
     let (Some(first), Some(second)) = (find(1.0, 1.0), find(2.0, 1.0)) else {
         return;
     };
-    if let Some(se) = frame_block_error("ld5_omega3", 0.8) {
+    if let Some(se) = frame_block_error("ld5_omega3", t.num(first, "window_start_s")) {
         rep.push(
             Row::report(
                 format!("L/D = 5: θ's standard error from {BLOCKS} blocks of its frames (°, seed 1)"),
                 se,
             )
-            .src("the frames' θ (not the window's director) in 5 blocks of the window: a second estimate of the run-to-run spread"),
+            .src(format!("the frames' θ (not the window's director) in {BLOCKS} blocks of the window: a second estimate of the run-to-run spread")),
         );
     }
     for (name, unit, column) in [("θ", " (°)", "theta_deg"), ("S2", "", "s2")] {
@@ -63,9 +66,6 @@ fn sensitivity(t: &Table, rep: &mut CaseReport) {
     }
 }
 
-/// Blocks of a run's frames for the standard error of its mean θ.
-const BLOCKS: usize = 5;
-
 /// The standard error of the mean frame θ of run `id` from `start` (s) on: its frames in
 /// [`BLOCKS`] equal blocks, the sd of the block means over √[`BLOCKS`].
 fn frame_block_error(id: &str, start: f64) -> Option<f64> {
@@ -85,7 +85,7 @@ fn frame_block_error(id: &str, start: f64) -> Option<f64> {
         .take(BLOCKS)
         .map(|c| mean_sd(c).0)
         .collect();
-    Some(mean_sd(&means).1 / (BLOCKS as f64).sqrt())
+    Some(block_standard_error(&means))
 }
 
 /// Runs the case.

@@ -591,3 +591,13 @@ impl Table {
 }
 
 pub use rapier_rods::app::measure::mean_sd;
+
+/// Blocks a long run's window is cut into to estimate, from the run alone, how much a rerun
+/// would scatter (the silo's rate, the drum's θ).
+pub const BLOCKS: usize = 5;
+
+/// The standard error of the mean of one value per block: their sd over √(number of blocks),
+/// what an independent rerun would scatter by if the blocks are independent.
+pub fn block_standard_error(blocks: &[f64]) -> f64 {
+    mean_sd(blocks).1 / (blocks.len() as f64).sqrt()
+}
