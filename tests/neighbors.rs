@@ -2,7 +2,8 @@
 //! are closer than r1 + r2, and every rod penetrating a wall, found by a brute-force search
 //! over all pairs (here, in the test only), is among the contacts the pipeline computed; and
 //! every contact it computed touches. On a gas (fast rods, many rebuilds), a pour (rods falling
-//! into a box and piling up) and a bed (rods at rest, side by side).
+//! into a box and piling up) and a bed (rods at rest, side by side). And the list changes
+//! nothing but the rebuilds: runs with different skins are the same to the last bit.
 
 mod common;
 use common::*;
@@ -218,5 +219,104 @@ fn the_start_up_pair_search_matches_all_pairs() {
             expected.len()
         );
         assert_eq!(found, expected, "gap {gap}");
+    }
+}
+
+/// A mixed pour: rods of three radii and lengths and two materials, dropped into a box with
+/// skin `skin` (m); returns the rods' poses after `steps` steps, the list builds, and how many
+/// rod pairs touched in each of the two line regimes (parallel, else a point pattern).
+fn mixed_pour(skin: f64, steps: usize) -> (Vec<Pose>, u64, usize, usize) {
+    let mut materials = MaterialSet::new();
+    let soft = materials
+        .insert("soft", Material::new(1e7, 0.3, 1000.0).unwrap())
+        .unwrap();
+    let stiff = materials
+        .insert("stiff", Material::new(4e7, 0.25, 2500.0).unwrap())
+        .unwrap();
+    materials
+        .set_default_pair(PairProperties::new(0.3, 0.5))
+        .unwrap();
+    let settings = DemSettings {
+        skin: Some(skin),
+        ..Default::default()
+    };
+    let mut w = RodWorld::with_settings(materials, settings).unwrap();
+    w.set_gravity(Vector::new(0.0, 0.0, -9.81)).unwrap();
+    let side = 0.03;
+    for (p, nrm) in [
+        (Vector::ZERO, Vector::Z),
+        (Vector::new(-0.5 * side, 0.0, 0.0), Vector::X),
+        (Vector::new(0.5 * side, 0.0, 0.0), -Vector::X),
+        (Vector::new(0.0, -0.5 * side, 0.0), Vector::Y),
+        (Vector::new(0.0, 0.5 * side, 0.0), -Vector::Y),
+    ] {
+        w.insert_wall(WallBuilder::plane(p, nrm, soft)).unwrap();
+    }
+    // rows of near-parallel rods 0.2-1.2 mm apart, moving at up to 0.5 m/s: they collide
+    // within a few milliseconds, side by side (parallel) and end on and crossed (points)
+    let mut rng = Rng(0x51_7cc1_b727_220a);
+    for i in 0..48 {
+        let (ix, iy, iz) = (i % 3, (i / 3) % 4, i / 12);
+        let radius = [0.6e-3, 1e-3, 1.4e-3][(i + iy) % 3];
+        let length = [3e-3, 6e-3, 4.5e-3][(i / 3) % 3];
+        let material = if i % 2 == 0 { soft } else { stiff };
+        let c = Vector::new(
+            (ix as f64 - 1.0) * 9.5e-3,
+            (iy as f64 - 1.5) * 3e-3,
+            (iz as f64 + 0.5) * 3e-3 + 0.1e-3,
+        );
+        let axis = Vector::new(1.0, 0.1 * (rng.next() - 0.5), 0.1 * (rng.next() - 0.5));
+        w.insert_rod(
+            RodBuilder::new(radius, length, material)
+                .translation(c)
+                .axis(axis)
+                .linvel(rng.vector() * 0.5),
+        )
+        .unwrap();
+    }
+    w.use_auto_time_step().unwrap();
+    let (mut parallel, mut point) = (0, 0);
+    for _ in 0..steps {
+        w.step();
+        for c in w.contacts() {
+            if let ContactOther::Rod(_) = c.other {
+                match c.forces.pattern {
+                    ContactPattern::ParallelCylinders => parallel += 1,
+                    _ => point += 1,
+                }
+            }
+        }
+    }
+    let poses = w
+        .dem
+        .rods()
+        .map(|(h, _, _)| *w.rod_body(h).position())
+        .collect();
+    (poses, w.dem.list_builds(), parallel, point)
+}
+
+/// The list is only a cache of candidates: a run with a skin ten times another's, and so
+/// with far fewer rebuilds, computes the same contacts in the same order, to the last bit,
+/// on rods of mixed radii and materials (what the contact stage keeps per listed pair, their
+/// radii's and materials' terms, must follow the pairs through every rebuild).
+#[test]
+fn the_skin_changes_the_rebuilds_and_not_one_bit_of_the_motion() {
+    let steps = 10_000;
+    let (thin, thin_builds, parallel, point) = mixed_pour(2e-5, steps);
+    let (thick, thick_builds, _, _) = mixed_pour(2e-4, steps);
+    println!("builds {thin_builds} against {thick_builds}; rod contacts: {parallel} parallel, {point} point");
+    assert!(
+        thin_builds > 3 * thick_builds,
+        "{thin_builds} builds against {thick_builds}"
+    );
+    assert!(
+        parallel > 100 && point > 100,
+        "{parallel} parallel, {point} point"
+    );
+    for (i, (a, b)) in thin.iter().zip(&thick).enumerate() {
+        assert!(
+            a.translation == b.translation && a.rotation == b.rotation,
+            "rod {i}: {a:?} against {b:?}"
+        );
     }
 }

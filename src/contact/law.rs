@@ -24,11 +24,11 @@
 //! point, and a distributed dashpot's resistance to rocking about the centroid.
 
 use super::damping::ContactEnd;
-use super::geometry::{Contact, LinePart};
+use super::geometry::{Contact, LinePart, LineSpring};
 use super::pattern::ContactPattern;
 use super::rolling::{rolling_resistance, Roll, RollingAxis};
 use super::state::{rotate_into_plane, ContactState};
-use super::stiffness::{line_contact_load, line_stiffness, LineLaw};
+use super::stiffness::{line_contact_load, line_stiffness, line_stiffness_on_strip, LineLaw};
 use super::tangential::{coulomb_tangential, mindlin_tangential, Slip, TangentialModel};
 use super::Junctions;
 use rapier3d_f64::math::{Matrix, Vector};
@@ -219,7 +219,12 @@ fn line_elastic(law: LineLaw, line: &LinePart, e_star: f64) -> (f64, f64) {
     let (integral, loaded) = (line.profile.integral, line.profile.loaded_length);
     match law {
         LineLaw::Fitted { max_line_load } => {
-            let k = line_stiffness(length, radius, e_star, max_line_load);
+            let k = match line.spring {
+                LineSpring::FitLogHalfWidth(strip) => {
+                    line_stiffness_on_strip(length, strip, e_star)
+                }
+                _ => line_stiffness(length, radius, e_star, max_line_load),
+            };
             (k * integral / length, k * loaded / length)
         }
         LineLaw::Exact => {
@@ -237,12 +242,12 @@ fn load_spots(s: &mut Spots, contact: &Contact, law: LineLaw, pair: &PairConstan
     let mut points = [Vector::ZERO; 4];
     let e_star = pair.e_star;
     if let Some(line) = &contact.line {
-        let (elastic, k) = match line.spring_per_length.filter(|k| k.is_finite()) {
-            Some(kappa) => (
+        let (elastic, k) = match line.spring {
+            LineSpring::PerLength(kappa) if kappa.is_finite() => (
                 kappa * line.profile.integral * line.weight,
                 kappa * line.profile.loaded_length * line.weight,
             ),
-            None => {
+            _ => {
                 let (f, k) = line_elastic(law, line, e_star);
                 (f * line.weight, k * line.weight)
             }

@@ -32,7 +32,7 @@ pub mod stiffness;
 pub mod tangential;
 
 pub use damping::ContactEnd;
-pub use geometry::{Contact, Junctions, LinePart, PointPart};
+pub use geometry::{Contact, Junctions, LinePart, LineSpring, PointPart};
 pub use law::{contact_forces, ContactForces, Kinematics, LawSettings, PairConstants};
 pub use pattern::ContactPattern;
 pub use rolling::RollingAxis;

@@ -154,13 +154,45 @@ fn line_fit_moments() -> &'static [f64; 3] {
 /// `effective_radius = r1 r2 / (r1 + r2)`), fitted as in [`line_stiffness_fit`] over line loads
 /// up to `max_line_load` (N/m), in closed form (no sampling per contact).
 pub fn line_stiffness(length: f64, effective_radius: f64, e_star: f64, max_line_load: f64) -> f64 {
+    let strip = LineFitStrip::of(effective_radius, e_star, max_line_load);
+    line_stiffness_on_strip(length, strip.log_half_width, e_star)
+}
+
+/// [`line_stiffness`] for a pair whose strip at the top of the fitted range is known:
+/// `log_half_width` is [`LineFitStrip::log_half_width`] of the pair's effective radius and
+/// modulus. Two rods' common stretch changes every step but their strip does not, so the
+/// pipeline keeps the strip per pair and the law takes one logarithm per contact, not two.
+pub fn line_stiffness_on_strip(length: f64, log_half_width: f64, e_star: f64) -> f64 {
     if length <= 0.0 {
         return 0.0;
     }
     let [m0, n1, n2] = *line_fit_moments();
     // δ_i = p_i (B_i + c) / (π E*), with c = ln L - ln(4 R* p_max / (π E*)) / 2.
-    let c = length.ln() - 0.5 * (4.0 * effective_radius * max_line_load / (PI * e_star)).ln();
+    let c = length.ln() - log_half_width;
     length * PI * e_star * (n1 + c * m0) / (n2 + 2.0 * c * n1 + c * c * m0)
+}
+
+/// The strip of a line contact at the top of the fitted load range (eq 3 / eq 12 at the line
+/// load `p_max`): what the fitted law (eq 5) takes from a pair's effective radius and modulus
+/// alone, whatever the contact's length.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct LineFitStrip {
+    /// Half-width `w_max = sqrt(4 R* p_max / (π E*))` (m), see [`line_fit_half_width`].
+    pub half_width: f64,
+    /// `ln(4 R* p_max / (π E*)) / 2`, the logarithm of `w_max` in eq 5's fitted slope.
+    pub log_half_width: f64,
+}
+
+impl LineFitStrip {
+    /// The strip of a pair of effective radius `effective_radius` (m) and effective modulus
+    /// `e_star` (Pa) at the line load `max_line_load` (N/m).
+    pub fn of(effective_radius: f64, e_star: f64, max_line_load: f64) -> LineFitStrip {
+        let squared = 4.0 * effective_radius * max_line_load / (PI * e_star);
+        LineFitStrip {
+            half_width: squared.sqrt(),
+            log_half_width: 0.5 * squared.ln(),
+        }
+    }
 }
 
 /// Half-width (m) of the line contact strip at the top of the fitted load range,
@@ -170,7 +202,7 @@ pub fn line_stiffness(length: f64, effective_radius: f64, e_star: f64, max_line_
 pub fn line_fit_half_width(effective_radius: f64, e_star: f64, law: LineLaw) -> f64 {
     match law {
         LineLaw::Fitted { max_line_load } => {
-            (4.0 * effective_radius * max_line_load / (PI * e_star)).sqrt()
+            LineFitStrip::of(effective_radius, e_star, max_line_load).half_width
         }
         LineLaw::Exact => 0.0,
     }
@@ -221,18 +253,46 @@ pub fn crossed_cylinder_major_semi_axis(r1: f64, r2: f64, angle: f64, overlap: f
 /// form for a cosine from a dot product of unit vectors: either way `sin²θ` carries an
 /// absolute error of a few 1e-16).
 pub fn crossed_cylinder_major_semi_axis_at_cos(r1: f64, r2: f64, cos: f64, overlap: f64) -> f64 {
-    let cos_sq = (cos * cos).min(1.0);
-    let sum = 0.5 * (1.0 / r1 + 1.0 / r2);
-    let diff = 0.5
-        * (1.0 / (r1 * r1) + 1.0 / (r2 * r2) + 2.0 * (2.0 * cos_sq - 1.0) / (r1 * r2))
-            .max(0.0)
-            .sqrt();
-    // sum - diff loses every digit at small angles; sum² - diff² = sin²θ / (r1 r2) exactly.
-    let a = 0.5 * (1.0 - cos_sq) / (r1 * r2) / (sum + diff);
-    if a <= 0.0 {
-        f64::INFINITY
-    } else {
-        (overlap / (2.0 * a)).sqrt()
+    CrossedCurvatures::of(r1, r2).major_semi_axis_at_cos(cos, overlap)
+}
+
+/// The terms of two crossed cylinders' relative curvatures that depend on their radii alone
+/// (the half sum `(A+B)`, `1/r1² + 1/r2²`, `r1 r2`): a rod pair's contact takes them once
+/// per pair, not once per step.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct CrossedCurvatures {
+    /// `A + B = (1/r1 + 1/r2)/2` (1/m).
+    half_sum: f64,
+    /// `1/r1² + 1/r2²` (1/m²).
+    inverse_squares: f64,
+    /// `r1 r2` (m²).
+    product: f64,
+}
+
+impl CrossedCurvatures {
+    /// The terms of cylinders of radii `r1` and `r2` (m).
+    pub fn of(r1: f64, r2: f64) -> CrossedCurvatures {
+        CrossedCurvatures {
+            half_sum: 0.5 * (1.0 / r1 + 1.0 / r2),
+            inverse_squares: 1.0 / (r1 * r1) + 1.0 / (r2 * r2),
+            product: r1 * r2,
+        }
+    }
+
+    /// [`crossed_cylinder_major_semi_axis_at_cos`] of these cylinders (m).
+    pub fn major_semi_axis_at_cos(&self, cos: f64, overlap: f64) -> f64 {
+        let cos_sq = (cos * cos).min(1.0);
+        let diff = 0.5
+            * (self.inverse_squares + 2.0 * (2.0 * cos_sq - 1.0) / self.product)
+                .max(0.0)
+                .sqrt();
+        // sum - diff loses every digit at small angles; sum² - diff² = sin²θ / (r1 r2) exactly.
+        let a = 0.5 * (1.0 - cos_sq) / self.product / (self.half_sum + diff);
+        if a <= 0.0 {
+            f64::INFINITY
+        } else {
+            (overlap / (2.0 * a)).sqrt()
+        }
     }
 }
 

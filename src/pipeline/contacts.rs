@@ -3,11 +3,11 @@
 //! here allocates once its buffers are warm.
 
 use super::{CandidateSource, ContactOther, ContactRecord, RodEntry, WallEntry};
-use crate::contact::geometry::{rod_rod_contact, RodAxis};
-use crate::contact::stiffness::line_fit_half_width;
+use crate::contact::geometry::{rod_rod_contact_of_radii, RodAxis, RodPairRadii};
+use crate::contact::stiffness::{line_fit_half_width, LineFitStrip};
 use crate::contact::{
-    contact_forces, ContactForces, ContactState, Kinematics, LawSettings, PairConstants,
-    RollingAxis,
+    contact_forces, ContactForces, ContactState, Kinematics, LawSettings, LineLaw, LineSpring,
+    PairConstants, RollingAxis,
 };
 use crate::neighbors::{
     end_displacement_sq, ListedWall, NeighborList, RodPair, RodsView, WallPair,
@@ -65,6 +65,11 @@ pub(crate) struct ContactStage {
     /// The line spring per unit length (N/m²) of each rod on each wall material (NaN: not yet
     /// computed), `rod × materials + material`: constant, so computed once.
     wall_springs: Vec<f64>,
+    /// What each listed rod pair's contact takes from its rods' radii and materials alone,
+    /// index by index with the list's rod pairs (`None`: not touched since the list's last
+    /// build), computed at the pair's first contact. Beside the list rather than in it, so
+    /// that the pair walk of a gas, whose pairs rarely touch, does not stream it.
+    rod_pair_shapes: Vec<Option<RodPairShape>>,
     pub proxies: super::proxies::Proxies,
     /// The parallel path's per-pair results, kept between steps.
     #[cfg(feature = "parallel")]
@@ -175,6 +180,11 @@ impl ContactStage {
             for (wall, pose) in ctx.walls.iter_mut().zip(&self.wall_poses) {
                 wall.built_pose = *pose;
             }
+        }
+        if rebuilt || self.rod_pair_shapes.len() != self.list.rod_pairs().len() {
+            self.rod_pair_shapes.clear();
+            self.rod_pair_shapes
+                .resize(self.list.rod_pairs().len(), None);
         }
         if use_proxies {
             let half = 0.5 * skin;
@@ -346,14 +356,20 @@ impl ContactStage {
             kinematics: kin,
             kinematics_step: kin_step,
             step,
+            rod_pair_shapes,
             ..
         } = self;
-        for pair in list.rod_pairs_mut() {
-            let touch = rod_pair_touch(pair, ctx, axes, present);
-            let Some(contact) = &touch else {
+        for (pair, shape) in list
+            .rod_pairs_mut()
+            .iter_mut()
+            .zip(rod_pair_shapes.iter_mut())
+        {
+            let mut touch = rod_pair_touch(pair, shape, ctx, axes, present);
+            let Some(contact) = &mut touch else {
                 pair.state = ContactState::default();
                 continue;
             };
+            set_rod_strip(contact, shape);
             let (i, j) = (pair.i as usize, pair.j as usize);
             if !(cache_kinematics(
                 kin,
@@ -462,6 +478,7 @@ impl ContactStage {
             kinematics_step: kin_step,
             step,
             rod_outcomes,
+            rod_pair_shapes,
             ..
         } = self;
         let pairs = list.rod_pairs_mut();
@@ -470,13 +487,15 @@ impl ContactStage {
         pairs
             .par_iter_mut()
             .zip(rod_outcomes.par_iter_mut())
+            .zip(rod_pair_shapes.par_iter_mut())
             .with_min_len(PARALLEL_CHUNK)
-            .for_each(|(pair, out)| {
+            .for_each(|((pair, out), shape)| {
                 *out = None;
-                let Some(touch) = rod_pair_touch(pair, ctx, axes, present) else {
+                let Some(mut touch) = rod_pair_touch(pair, shape, ctx, axes, present) else {
                     pair.state = ContactState::default();
                     return;
                 };
+                set_rod_strip(&mut touch, shape);
                 if kin_step[pair.i as usize] == step && kin_step[pair.j as usize] == step {
                     let age = pair.state.steps;
                     *out = rod_pair_forces(pair, &touch, ctx, axes, kin)
@@ -591,9 +610,12 @@ pub(crate) struct Outcome {
     forces: crate::contact::ContactForces,
 }
 
-/// What two listed rods touch with, if they touch (the contact alone, as for walls).
+/// What two listed rods touch with, if they touch (the contact alone, as for walls; its line
+/// gets the pair's strip from [`set_rod_strip`]). `shape` is the pair's entry in
+/// `ContactStage::rod_pair_shapes`, filled here at the pair's first contact.
 fn rod_pair_touch(
     pair: &RodPair,
+    shape: &mut Option<RodPairShape>,
     ctx: &StageContext,
     axes: &[RodAxis],
     present: &[bool],
@@ -604,13 +626,43 @@ fn rod_pair_touch(
     if !(present[i] && present[j]) || (a.center - b.center).length_squared() >= reach * reach {
         return None;
     }
-    let constants = rod_pair_constants(pair, ctx);
-    let width = line_fit_half_width(
-        reduced_radius(a, b),
-        constants.e_star,
-        ctx.settings.line_law,
-    );
-    rod_rod_contact(a, b, ctx.settings.junctions, width)
+    let shape = shape.get_or_insert_with(|| RodPairShape::of(pair, ctx, a, b));
+    let width = shape.strip.map_or(0.0, |strip| strip.half_width);
+    rod_rod_contact_of_radii(a, b, &shape.radii, ctx.settings.junctions, width)
+}
+
+/// What a listed rod pair's contact takes from its rods' radii and materials alone (see
+/// `ContactStage::rod_pair_shapes`).
+#[derive(Clone, Copy, Debug)]
+struct RodPairShape {
+    /// The geometry's terms.
+    radii: RodPairRadii,
+    /// The fitted line law's strip (`None` with the exact law, which has none).
+    strip: Option<LineFitStrip>,
+}
+
+impl RodPairShape {
+    fn of(pair: &RodPair, ctx: &StageContext, a: &RodAxis, b: &RodAxis) -> RodPairShape {
+        let radii = RodPairRadii::of(a, b);
+        let strip = match ctx.settings.line_law {
+            LineLaw::Fitted { max_line_load } => Some(LineFitStrip::of(
+                radii.reduced,
+                rod_pair_constants(pair, ctx).e_star,
+                max_line_load,
+            )),
+            LineLaw::Exact => None,
+        };
+        RodPairShape { radii, strip }
+    }
+}
+
+/// Gives two rods' line the pair's strip (none with the exact law). In place, after the
+/// geometry: the contact is large, and each move is a copy.
+fn set_rod_strip(touch: &mut crate::contact::Contact, shape: &Option<RodPairShape>) {
+    let strip = shape.and_then(|shape| shape.strip);
+    if let (Some(line), Some(strip)) = (touch.line.as_mut(), strip) {
+        line.spring = LineSpring::FitLogHalfWidth(strip.log_half_width);
+    }
 }
 
 /// `r₁ r₂ / (r₁ + r₂)` (m).
@@ -741,7 +793,7 @@ fn set_wall_spring(
             let e_star = wall_pair_constants(pair, ctx).e_star;
             *spring = wall_line_spring(ctx.settings.line_law, line, e_star);
         }
-        line.spring_per_length = Some(*spring);
+        line.spring = LineSpring::PerLength(*spring);
     }
 }
 

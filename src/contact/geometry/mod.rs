@@ -27,7 +27,7 @@ pub mod segment;
 
 pub use blend::{smoothstep, Junctions};
 pub use features::{Edge, Face, FaceEdge, Vertex};
-pub use rod_rod::rod_rod_contact;
+pub use rod_rod::{rod_rod_contact, rod_rod_contact_of_radii, RodPairRadii};
 pub use rod_wall::{rod_edge_contact, rod_face_contact, rod_vertex_contact};
 pub use segment::{
     any_perpendicular, axis_overlap, closest_axis_parameters, line_profile, line_profile_3,
@@ -72,9 +72,9 @@ pub struct LinePart {
     pub effective_radius: f64,
     /// The loaded part of the stretch.
     pub profile: LineProfile,
-    /// The spring per unit length (N/m²) if known (a cache the pipeline fills for walls,
-    /// whose `stiffness_length` is the rod's), else computed from eq 4 / eq 13.
-    pub spring_per_length: Option<f64>,
+    /// What is known of the line's spring before the law: the geometry knows nothing, the
+    /// pipeline fills in what it keeps (see [`LineSpring`]).
+    pub spring: LineSpring,
     /// Share of the contact this part carries, in (0, 1].
     pub weight: f64,
     /// The two Gauss points' own points and normals (m, unit), where they differ from
@@ -83,6 +83,22 @@ pub struct LinePart {
     /// and its force acts along that line, so that no frictionless force has a moment about
     /// either rod's axis. `None` on walls.
     pub spots: Option<[(Vector, Vector); 2]>,
+}
+
+/// What is known of a line's spring before the law computes it from eq 4 / eq 13: caches the
+/// pipeline keeps, so that the per-step path takes no logarithm it took before.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub enum LineSpring {
+    /// Nothing: the law computes the spring from the line's length, radius and modulus.
+    #[default]
+    Unknown,
+    /// The spring per unit length (N/m²): a rod on a wall, whose `stiffness_length` is the
+    /// rod's cylinder length, the same at every step.
+    PerLength(f64),
+    /// The fitted law's strip at the top of its load range,
+    /// [`LineFitStrip::log_half_width`](crate::contact::stiffness::LineFitStrip): two rods,
+    /// whose common stretch changes every step but whose radii and materials do not.
+    FitLogHalfWidth(f64),
 }
 
 /// A contact of body 1 (a rod) on body 2 (a rod or a wall feature): what touches, how deep,

@@ -31,12 +31,42 @@ use super::segment::{axis_overlap, closest_axis_parameters, line_profile_3, RodA
 use super::{Contact, LinePart, PointPart};
 use crate::contact::pattern::ContactPattern;
 use crate::contact::stiffness::{
-    cap_cap_stiffness, cap_cylinder_stiffness, crossed_cylinder_major_semi_axis_at_cos,
-    inclined_cylinder_stiffness,
+    cap_cap_stiffness, cap_cylinder_stiffness, inclined_cylinder_stiffness, CrossedCurvatures,
 };
 
 /// Tolerance (relative to the radius) within which a closest point counts as an axis end.
 const END_TOLERANCE: f64 = 1e-9;
+
+/// What the contact of two rods takes from their radii alone: the reduced radius, the point
+/// laws' stiffness per modulus and the crossed cylinders' curvature terms. A listed pair's
+/// radii do not change, so the pipeline keeps these per pair (a dozen divisions and four
+/// square roots a contact, otherwise).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RodPairRadii {
+    /// `R* = r1 r2 / (r1 + r2)` (m).
+    pub reduced: f64,
+    /// `k / E*` of eq 10, cap on cap (m^0.5).
+    pub cap_cap: f64,
+    /// `k / E*` of eq 11: A's cap on B's cylinder, then B's cap on A's (m^0.5).
+    pub cap_on_cylinder: [f64; 2],
+    /// The curvature terms of eq 14's ellipse.
+    pub curvatures: CrossedCurvatures,
+}
+
+impl RodPairRadii {
+    /// The terms of rod A (body 1) and rod B (body 2).
+    pub fn of(a: &RodAxis, b: &RodAxis) -> RodPairRadii {
+        RodPairRadii {
+            reduced: a.radius * b.radius / (a.radius + b.radius),
+            cap_cap: cap_cap_stiffness(a.radius, b.radius, 1.0),
+            cap_on_cylinder: [
+                cap_cylinder_stiffness(a.radius, b.radius, 1.0),
+                cap_cylinder_stiffness(b.radius, a.radius, 1.0),
+            ],
+            curvatures: CrossedCurvatures::of(a.radius, b.radius),
+        }
+    }
+}
 
 /// The contact of rod A (body 1) on rod B (body 2), or `None` if they do not touch.
 ///
@@ -46,6 +76,17 @@ const END_TOLERANCE: f64 = 1e-9;
 pub fn rod_rod_contact(
     a: &RodAxis,
     b: &RodAxis,
+    junctions: Junctions,
+    line_half_width: f64,
+) -> Option<Contact> {
+    rod_rod_contact_of_radii(a, b, &RodPairRadii::of(a, b), junctions, line_half_width)
+}
+
+/// [`rod_rod_contact`] with the pair's radius terms given (`radii`, of A and B in this order).
+pub fn rod_rod_contact_of_radii(
+    a: &RodAxis,
+    b: &RodAxis,
+    radii: &RodPairRadii,
     junctions: Junctions,
     line_half_width: f64,
 ) -> Option<Contact> {
@@ -66,10 +107,9 @@ pub fn rod_rod_contact(
     let at_end_a = s.abs() >= a.half_length - END_TOLERANCE * a.radius;
     let at_end_b = t.abs() >= b.half_length - END_TOLERANCE * b.radius;
     let cos = a.axis.dot(b.axis);
-    let reduced = a.radius * b.radius / (a.radius + b.radius);
-    let g10 = cap_cap_stiffness(a.radius, b.radius, 1.0);
-    let g11_a_on_b = cap_cylinder_stiffness(a.radius, b.radius, 1.0);
-    let g11_b_on_a = cap_cylinder_stiffness(b.radius, a.radius, 1.0);
+    let reduced = radii.reduced;
+    let g10 = radii.cap_cap;
+    let [g11_a_on_b, g11_b_on_a] = radii.cap_on_cylinder;
     if a.half_length == 0.0 || b.half_length == 0.0 {
         // A sphere: only caps touch it. On a rod it meets the rod's cylinder (eq 11) or, past
         // the cylinder's end, its cap (eq 10).
@@ -108,8 +148,8 @@ pub fn rod_rod_contact(
     // (validity); the junction blends size the patch at the reference overlap instead (see
     // `Junctions::Blended`), so that their weights do not change with the overlap.
     let sizing = junctions.sizing_overlap(overlap, reduced);
-    let semi_axis = crossed_cylinder_major_semi_axis_at_cos(a.radius, b.radius, cos, overlap);
-    let patch = crossed_cylinder_major_semi_axis_at_cos(a.radius, b.radius, cos, sizing);
+    let semi_axis = radii.curvatures.major_semi_axis_at_cos(cos, overlap);
+    let patch = radii.curvatures.major_semi_axis_at_cos(cos, sizing);
     let bisector_stretch = bisector_overlap(a, b, cos);
     let ratio = if bisector_stretch > 0.0 {
         2.0 * semi_axis / bisector_stretch
@@ -350,7 +390,7 @@ fn line_part(
             stiffness_length: hi - lo,
             effective_radius: reduced,
             profile,
-            spring_per_length: None,
+            spring: super::LineSpring::Unknown,
             weight: 1.0,
             spots,
         },

@@ -80,7 +80,7 @@ pub fn rod_face_contact(rod: &RodAxis, face: &Face) -> Option<Contact> {
             stiffness_length: 2.0 * h,
             effective_radius: r,
             profile,
-            spring_per_length: None,
+            spring: super::LineSpring::Unknown,
             weight: 1.0,
             spots: None,
         }
@@ -212,7 +212,7 @@ pub fn rod_edge_contact(rod: &RodAxis, edge: &Edge, line_half_width: f64) -> Opt
                     stiffness_length: 2.0 * rod.half_length,
                     effective_radius: r,
                     profile,
-                    spring_per_length: None,
+                    spring: super::LineSpring::Unknown,
                     weight,
                     spots: None,
                 }
