@@ -24,10 +24,11 @@
 //! serial against parallel (rayon's pool, all cores; `RAYON_NUM_THREADS` sets it) on the
 //! same worlds, interleaved, for the gas and the packed bed.
 //!
-//! `cargo run --release --example bench -- --profile gas|bed|packed|rest N STEPS [limit|rapier]`
+//! `cargo run --release --example bench -- --profile gas|bed|packed|rest N STEPS [limit|rapier|writes]`
 //! steps one scene of N rods for a profiler and prints its time a step; `limit` steps its bodies
 //! without colliders instead, `rapier` rapier's step alone in the DEM's world (no DEM stage
-//! between the steps).
+//! between the steps), `writes` rapier's step with only the DEM's force writes between the
+//! steps (what rapier's change tracking of the written bodies costs it).
 
 use rapier_rods::prelude::*;
 use std::time::Instant;
@@ -254,7 +255,7 @@ fn main() {
     let mut sizes = Vec::new();
     let mut args = std::env::args().skip(1);
     if std::env::args().nth(1).as_deref() == Some("--profile") {
-        // `--profile gas|bed|packed|rest N STEPS [limit|rapier|disable|speeds]`: one scene
+        // `--profile gas|bed|packed|rest N STEPS [limit|rapier|writes|disable|speeds]`: one scene
         // stepped, for a profiler
         let a: Vec<String> = std::env::args().skip(2).collect();
         let (n, steps) = (a[1].parse().unwrap_or(1000), a[2].parse().unwrap_or(1000));
@@ -288,6 +289,30 @@ fn main() {
             }
             let per_step = start.elapsed().as_secs_f64() / steps as f64;
             println!("{} µs/step (rapier alone, DEM world)", per_step * 1e6);
+            return;
+        }
+        if a.get(3).map(String::as_str) == Some("writes") {
+            // rapier's step with the DEM's force writes alone: every rod's force rewritten
+            // (unchanged) through `get_mut`, as the stage does, which marks the body modified;
+            // against `rapier`, what rapier's change tracking costs a step
+            for _ in 0..10 {
+                w.step();
+            }
+            let handles: Vec<_> = w.dem.rods().map(|r| r.0.body).collect();
+            let start = Instant::now();
+            for _ in 0..steps {
+                for h in &handles {
+                    let rb = w.physics.bodies.get_mut(*h).unwrap();
+                    let (f, t) = (rb.user_force(), rb.user_torque());
+                    rb.reset_forces(false);
+                    rb.reset_torques(false);
+                    rb.add_force(f, false);
+                    rb.add_torque(t, false);
+                }
+                w.physics.step_with_events(&w.dem.hooks(), &());
+            }
+            let per_step = start.elapsed().as_secs_f64() / steps as f64;
+            println!("{} µs/step (rapier + force writes)", per_step * 1e6);
             return;
         }
         if a.get(3).map(String::as_str) == Some("speeds") {
