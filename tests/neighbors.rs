@@ -223,9 +223,9 @@ fn the_start_up_pair_search_matches_all_pairs() {
 }
 
 /// A mixed pour: rods of three radii and lengths and two materials, dropped into a box with
-/// skin `skin` (m); returns the rods' poses after `steps` steps, the list builds, and how many
-/// rod pairs touched in each of the two line regimes (parallel, else a point pattern).
-fn mixed_pour(skin: f64, steps: usize) -> (Vec<Pose>, u64, usize, usize) {
+/// skin `skin` (m) and line law `line_law`; returns the rods' poses after `steps` steps, the
+/// list builds, and how many rod pairs touched in each regime (parallel, else a point pattern).
+fn mixed_pour(skin: f64, line_law: LineLaw, steps: usize) -> (Vec<Pose>, u64, usize, usize) {
     let mut materials = MaterialSet::new();
     let soft = materials
         .insert("soft", Material::new(1e7, 0.3, 1000.0).unwrap())
@@ -238,6 +238,7 @@ fn mixed_pour(skin: f64, steps: usize) -> (Vec<Pose>, u64, usize, usize) {
         .unwrap();
     let settings = DemSettings {
         skin: Some(skin),
+        line_law,
         ..Default::default()
     };
     let mut w = RodWorld::with_settings(materials, settings).unwrap();
@@ -298,25 +299,31 @@ fn mixed_pour(skin: f64, steps: usize) -> (Vec<Pose>, u64, usize, usize) {
 /// The list is only a cache of candidates: a run with a skin ten times another's, and so
 /// with far fewer rebuilds, computes the same contacts in the same order, to the last bit,
 /// on rods of mixed radii and materials (what the contact stage keeps per listed pair, their
-/// radii's and materials' terms, must follow the pairs through every rebuild).
+/// radii's and materials' terms, must follow the pairs through every rebuild), with the
+/// fitted line law and with the exact one (which keeps no strip).
 #[test]
 fn the_skin_changes_the_rebuilds_and_not_one_bit_of_the_motion() {
     let steps = 10_000;
-    let (thin, thin_builds, parallel, point) = mixed_pour(2e-5, steps);
-    let (thick, thick_builds, _, _) = mixed_pour(2e-4, steps);
-    println!("builds {thin_builds} against {thick_builds}; rod contacts: {parallel} parallel, {point} point");
-    assert!(
-        thin_builds > 3 * thick_builds,
-        "{thin_builds} builds against {thick_builds}"
-    );
-    assert!(
-        parallel > 100 && point > 100,
-        "{parallel} parallel, {point} point"
-    );
-    for (i, (a, b)) in thin.iter().zip(&thick).enumerate() {
-        assert!(
-            a.translation == b.translation && a.rotation == b.rotation,
-            "rod {i}: {a:?} against {b:?}"
+    for law in [LineLaw::default(), LineLaw::Exact] {
+        let (thin, thin_builds, parallel, point) = mixed_pour(2e-5, law, steps);
+        let (thick, thick_builds, _, _) = mixed_pour(2e-4, law, steps);
+        println!(
+            "{law:?}: builds {thin_builds} against {thick_builds}; \
+             rod contacts: {parallel} parallel, {point} point"
         );
+        assert!(
+            thin_builds > 3 * thick_builds,
+            "{law:?}: {thin_builds} builds against {thick_builds}"
+        );
+        assert!(
+            parallel > 100 && point > 100,
+            "{law:?}: {parallel} parallel, {point} point"
+        );
+        for (i, (a, b)) in thin.iter().zip(&thick).enumerate() {
+            assert!(
+                a.translation == b.translation && a.rotation == b.rotation,
+                "{law:?}, rod {i}: {a:?} against {b:?}"
+            );
+        }
     }
 }
