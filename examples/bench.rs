@@ -24,11 +24,12 @@
 //! serial against parallel (rayon's pool, all cores; `RAYON_NUM_THREADS` sets it) on the
 //! same worlds, interleaved, for the gas and the packed bed.
 //!
-//! `cargo run --release --example bench -- --profile gas|bed|packed|rest N STEPS [limit|rapier|writes]`
-//! steps one scene of N rods for a profiler and prints its time a step; `limit` steps its bodies
-//! without colliders instead, `rapier` rapier's step alone in the DEM's world (no DEM stage
+//! `cargo run --release --example bench -- --profile gas|bed|packed|rest N STEPS [limit|rapier|writes] [--warm W]`
+//! steps one scene of N rods for a profiler (after W untimed steps) and prints its time a
+//! step; `limit` steps its bodies without colliders instead, `rapier` rapier's step alone in the DEM's world (no DEM stage
 //! between the steps), `writes` rapier's step with only the DEM's force writes between the
-//! steps (what rapier's change tracking of the written bodies costs it).
+//! steps, timed apart from the writes (what rapier's change tracking of the written bodies
+//! costs its step).
 
 use rapier_rods::prelude::*;
 use std::time::Instant;
@@ -257,7 +258,16 @@ fn main() {
     if std::env::args().nth(1).as_deref() == Some("--profile") {
         // `--profile gas|bed|packed|rest N STEPS [limit|rapier|writes|disable|speeds]`: one scene
         // stepped, for a profiler
-        let a: Vec<String> = std::env::args().skip(2).collect();
+        let mut a: Vec<String> = std::env::args().skip(2).collect();
+        // `--warm W`: W full steps before the timing, for a window that starts later
+        let warm = match a.iter().position(|s| s == "--warm") {
+            Some(k) if k + 1 < a.len() => {
+                let w = a[k + 1].parse().unwrap_or(0);
+                a.drain(k..k + 2);
+                w
+            }
+            _ => 0,
+        };
         let (n, steps) = (a[1].parse().unwrap_or(1000), a[2].parse().unwrap_or(1000));
         let mut w = match a[0].as_str() {
             "gas" => gas(n, false),
@@ -265,6 +275,9 @@ fn main() {
             "rest" => bed(n, false, false),
             _ => bed(n, false, true),
         };
+        for _ in 0..warm {
+            w.step();
+        }
         if a.get(3).map(String::as_str) == Some("limit") {
             let mut p = limit(&w);
             println!("{} µs/step (limit)", time_limit(&mut p, steps) * 1e6);
@@ -299,8 +312,9 @@ fn main() {
                 w.step();
             }
             let handles: Vec<_> = w.dem.rods().map(|r| r.0.body).collect();
-            let start = Instant::now();
+            let (mut t_writes, mut t_rapier) = (0.0, 0.0);
             for _ in 0..steps {
+                let t0 = Instant::now();
                 for h in &handles {
                     let rb = w.physics.bodies.get_mut(*h).unwrap();
                     let (f, t) = (rb.user_force(), rb.user_torque());
@@ -309,10 +323,17 @@ fn main() {
                     rb.add_force(f, false);
                     rb.add_torque(t, false);
                 }
+                let t1 = Instant::now();
                 w.physics.step_with_events(&w.dem.hooks(), &());
+                t_writes += (t1 - t0).as_secs_f64();
+                t_rapier += t1.elapsed().as_secs_f64();
             }
-            let per_step = start.elapsed().as_secs_f64() / steps as f64;
-            println!("{} µs/step (rapier + force writes)", per_step * 1e6);
+            let n = steps as f64;
+            println!(
+                "{} µs/step (rapier's step after force writes; the writes {} µs)",
+                t_rapier / n * 1e6,
+                t_writes / n * 1e6
+            );
             return;
         }
         if a.get(3).map(String::as_str) == Some("speeds") {

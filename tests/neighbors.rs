@@ -297,7 +297,8 @@ fn mixed_pour(skin: f64, line_law: LineLaw, steps: usize) -> (Vec<Pose>, u64, us
 }
 
 /// The list is only a cache of candidates: a run with a skin ten times another's, and so
-/// with far fewer rebuilds, computes the same contacts in the same order, to the last bit,
+/// with far fewer rebuilds, ends with the same poses to the last bit (it summed the same
+/// contacts in the same order),
 /// on rods of mixed radii and materials (what the contact stage keeps per listed pair, their
 /// radii's and materials' terms, must follow the pairs through every rebuild), with the
 /// fitted line law and with the exact one (which keeps no strip).

@@ -179,7 +179,8 @@ pub fn line_stiffness_on_strip(length: f64, log_half_width: f64, e_star: f64) ->
 pub struct LineFitStrip {
     /// Half-width `w_max = sqrt(4 R* p_max / (π E*))` (m), see [`line_fit_half_width`].
     pub half_width: f64,
-    /// `ln(4 R* p_max / (π E*)) / 2`, the logarithm of `w_max` in eq 5's fitted slope.
+    /// `ln(4 R* p_max / (π E*)) / 2 = ln(w_max / 1 m)`: the logarithm of `w_max` in eq 5's
+    /// fitted slope (dimensionless, `w_max` in metres).
     pub log_half_width: f64,
 }
 
@@ -256,9 +257,10 @@ pub fn crossed_cylinder_major_semi_axis_at_cos(r1: f64, r2: f64, cos: f64, overl
     CrossedCurvatures::of(r1, r2).major_semi_axis_at_cos(cos, overlap)
 }
 
-/// The terms of two crossed cylinders' relative curvatures that depend on their radii alone
-/// (the half sum `(A+B)`, `1/r1² + 1/r2²`, `r1 r2`): a rod pair's contact takes them once
-/// per pair, not once per step.
+/// The terms of two crossed cylinders' relative curvatures (eq 14's ellipse; Johnson,
+/// *Contact Mechanics*, 4.3) that depend on their radii alone (the half sum `A + B`,
+/// `1/r1² + 1/r2²`, `r1 r2`): a rod pair's contact takes them once per pair, not once per
+/// step.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct CrossedCurvatures {
     /// `A + B = (1/r1 + 1/r2)/2` (1/m).

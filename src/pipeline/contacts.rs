@@ -69,7 +69,7 @@ pub(crate) struct ContactStage {
     /// index by index with the list's rod pairs (`None`: not touched since the list's last
     /// build), computed at the pair's first contact. Beside the list rather than in it, so
     /// that the pair walk of a gas, whose pairs rarely touch, does not stream it.
-    rod_pair_shapes: Vec<Option<RodPairShape>>,
+    rod_pair_terms: Vec<Option<RodPairTerms>>,
     pub proxies: super::proxies::Proxies,
     /// The parallel path's per-pair results, kept between steps.
     #[cfg(feature = "parallel")]
@@ -181,9 +181,9 @@ impl ContactStage {
                 wall.built_pose = *pose;
             }
         }
-        if rebuilt || self.rod_pair_shapes.len() != self.list.rod_pairs().len() {
-            self.rod_pair_shapes.clear();
-            self.rod_pair_shapes
+        if rebuilt || self.rod_pair_terms.len() != self.list.rod_pairs().len() {
+            self.rod_pair_terms.clear();
+            self.rod_pair_terms
                 .resize(self.list.rod_pairs().len(), None);
         }
         if use_proxies {
@@ -356,20 +356,20 @@ impl ContactStage {
             kinematics: kin,
             kinematics_step: kin_step,
             step,
-            rod_pair_shapes,
+            rod_pair_terms,
             ..
         } = self;
-        for (pair, shape) in list
+        for (pair, terms) in list
             .rod_pairs_mut()
             .iter_mut()
-            .zip(rod_pair_shapes.iter_mut())
+            .zip(rod_pair_terms.iter_mut())
         {
-            let mut touch = rod_pair_touch(pair, shape, ctx, axes, present);
+            let mut touch = rod_pair_touch(pair, terms, ctx, axes, present);
             let Some(contact) = &mut touch else {
                 pair.state = ContactState::default();
                 continue;
             };
-            set_rod_strip(contact, shape);
+            set_rod_strip(contact, terms);
             let (i, j) = (pair.i as usize, pair.j as usize);
             if !(cache_kinematics(
                 kin,
@@ -478,7 +478,7 @@ impl ContactStage {
             kinematics_step: kin_step,
             step,
             rod_outcomes,
-            rod_pair_shapes,
+            rod_pair_terms,
             ..
         } = self;
         let pairs = list.rod_pairs_mut();
@@ -487,15 +487,15 @@ impl ContactStage {
         pairs
             .par_iter_mut()
             .zip(rod_outcomes.par_iter_mut())
-            .zip(rod_pair_shapes.par_iter_mut())
+            .zip(rod_pair_terms.par_iter_mut())
             .with_min_len(PARALLEL_CHUNK)
-            .for_each(|((pair, out), shape)| {
+            .for_each(|((pair, out), terms)| {
                 *out = None;
-                let Some(mut touch) = rod_pair_touch(pair, shape, ctx, axes, present) else {
+                let Some(mut touch) = rod_pair_touch(pair, terms, ctx, axes, present) else {
                     pair.state = ContactState::default();
                     return;
                 };
-                set_rod_strip(&mut touch, shape);
+                set_rod_strip(&mut touch, terms);
                 if kin_step[pair.i as usize] == step && kin_step[pair.j as usize] == step {
                     let age = pair.state.steps;
                     *out = rod_pair_forces(pair, &touch, ctx, axes, kin)
@@ -611,11 +611,11 @@ pub(crate) struct Outcome {
 }
 
 /// What two listed rods touch with, if they touch (the contact alone, as for walls; its line
-/// gets the pair's strip from [`set_rod_strip`]). `shape` is the pair's entry in
-/// `ContactStage::rod_pair_shapes`, filled here at the pair's first contact.
+/// gets the pair's strip from [`set_rod_strip`]). `terms` is the pair's entry in
+/// `ContactStage::rod_pair_terms`, filled here at the pair's first contact.
 fn rod_pair_touch(
     pair: &RodPair,
-    shape: &mut Option<RodPairShape>,
+    terms: &mut Option<RodPairTerms>,
     ctx: &StageContext,
     axes: &[RodAxis],
     present: &[bool],
@@ -626,23 +626,23 @@ fn rod_pair_touch(
     if !(present[i] && present[j]) || (a.center - b.center).length_squared() >= reach * reach {
         return None;
     }
-    let shape = shape.get_or_insert_with(|| RodPairShape::of(pair, ctx, a, b));
-    let width = shape.strip.map_or(0.0, |strip| strip.half_width);
-    rod_rod_contact_of_radii(a, b, &shape.radii, ctx.settings.junctions, width)
+    let terms = terms.get_or_insert_with(|| RodPairTerms::of(pair, ctx, a, b));
+    let width = terms.strip.map_or(0.0, |strip| strip.half_width);
+    rod_rod_contact_of_radii(a, b, &terms.radii, ctx.settings.junctions, width)
 }
 
 /// What a listed rod pair's contact takes from its rods' radii and materials alone (see
-/// `ContactStage::rod_pair_shapes`).
+/// `ContactStage::rod_pair_terms`).
 #[derive(Clone, Copy, Debug)]
-struct RodPairShape {
+struct RodPairTerms {
     /// The geometry's terms.
     radii: RodPairRadii,
     /// The fitted line law's strip (`None` with the exact law, which has none).
     strip: Option<LineFitStrip>,
 }
 
-impl RodPairShape {
-    fn of(pair: &RodPair, ctx: &StageContext, a: &RodAxis, b: &RodAxis) -> RodPairShape {
+impl RodPairTerms {
+    fn of(pair: &RodPair, ctx: &StageContext, a: &RodAxis, b: &RodAxis) -> RodPairTerms {
         let radii = RodPairRadii::of(a, b);
         let strip = match ctx.settings.line_law {
             LineLaw::Fitted { max_line_load } => Some(LineFitStrip::of(
@@ -652,14 +652,14 @@ impl RodPairShape {
             )),
             LineLaw::Exact => None,
         };
-        RodPairShape { radii, strip }
+        RodPairTerms { radii, strip }
     }
 }
 
 /// Gives two rods' line the pair's strip (none with the exact law). In place, after the
 /// geometry: the contact is large, and each move is a copy.
-fn set_rod_strip(touch: &mut crate::contact::Contact, shape: &Option<RodPairShape>) {
-    let strip = shape.and_then(|shape| shape.strip);
+fn set_rod_strip(touch: &mut crate::contact::Contact, terms: &Option<RodPairTerms>) {
+    let strip = terms.and_then(|terms| terms.strip);
     if let (Some(line), Some(strip)) = (touch.line.as_mut(), strip) {
         line.spring = LineSpring::FitLogHalfWidth(strip.log_half_width);
     }

@@ -85,8 +85,10 @@ pub struct LinePart {
     pub spots: Option<[(Vector, Vector); 2]>,
 }
 
-/// What is known of a line's spring before the law computes it from eq 4 / eq 13: caches the
-/// pipeline keeps, so that the per-step path takes no logarithm it took before.
+/// What is known of a line's spring before the law computes it from eq 4 / eq 13: what the
+/// pipeline keeps, so that the per-step path does not recompute what does not change (a wall
+/// line's whole spring; a rod pair's strip, which leaves the law one logarithm, of the
+/// stretch's length, instead of two).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub enum LineSpring {
     /// Nothing: the law computes the spring from the line's length, radius and modulus.
@@ -95,8 +97,9 @@ pub enum LineSpring {
     /// The spring per unit length (N/m²): a rod on a wall, whose `stiffness_length` is the
     /// rod's cylinder length, the same at every step.
     PerLength(f64),
-    /// The fitted law's strip at the top of its load range,
-    /// [`LineFitStrip::log_half_width`](crate::contact::stiffness::LineFitStrip): two rods,
+    /// The fitted law's strip at the top of its load range, the logarithm of its half-width
+    /// in metres ([`LineFitStrip::log_half_width`](crate::contact::stiffness::LineFitStrip),
+    /// for the pair's effective radius and modulus and the settings' load range): two rods,
     /// whose common stretch changes every step but whose radii and materials do not.
     FitLogHalfWidth(f64),
 }

@@ -90,6 +90,10 @@ pub fn rod_rod_contact_of_radii(
     junctions: Junctions,
     line_half_width: f64,
 ) -> Option<Contact> {
+    debug_assert!(
+        radii.reduced == a.radius * b.radius / (a.radius + b.radius),
+        "the radius terms of another pair"
+    );
     let (s, t) = closest_axis_parameters(a, b);
     let (pa, pb) = (a.point(s), b.point(t));
     let gap = pa - pb;
