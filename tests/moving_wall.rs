@@ -3,6 +3,8 @@
 //! slides away drops the rod it held, with the neighbour list rebuilt for the wall's motion
 //! (the same run with rapier's pair list as the candidate source agrees).
 
+mod common;
+use common::insert_soft;
 use rapier_rods::prelude::*;
 use rapier_rods::wall::{shapes, MotionPhase, WallMotion};
 
@@ -13,9 +15,7 @@ const L: f64 = 16e-3;
 /// A soft material (E = 10 MPa, a few-µs step) with friction `mu` for every pair.
 fn world(mu: f64, settings: DemSettings) -> (RodWorld, MaterialId) {
     let mut m = MaterialSet::new();
-    let id = m
-        .insert("soft", Material::new(1e7, 0.3, 1000.0).unwrap())
-        .unwrap();
+    let id = insert_soft(&mut m);
     m.set_default_pair(PairProperties::new(mu, 0.5)).unwrap();
     let mut w = RodWorld::with_settings(m, settings).unwrap();
     w.set_gravity(Vector::new(0.0, 0.0, -G)).unwrap();

@@ -32,9 +32,7 @@ impl Rng {
 /// so that the step is long and a pour takes few steps: the list does not care.
 fn scene(n: usize, side: f64, speed: f64, gravity: bool, lift: f64) -> RodWorld {
     let mut materials = MaterialSet::new();
-    let soft = materials
-        .insert("soft", Material::new(1e7, 0.3, 1000.0).unwrap())
-        .unwrap();
+    let soft = insert_soft(&mut materials);
     materials
         .set_default_pair(PairProperties::new(0.3, 0.5))
         .unwrap();
@@ -227,9 +225,7 @@ fn the_start_up_pair_search_matches_all_pairs() {
 /// list builds, and how many rod pairs touched in each regime (parallel, else a point pattern).
 fn mixed_pour(skin: f64, line_law: LineLaw, steps: usize) -> (Vec<Pose>, u64, usize, usize) {
     let mut materials = MaterialSet::new();
-    let soft = materials
-        .insert("soft", Material::new(1e7, 0.3, 1000.0).unwrap())
-        .unwrap();
+    let soft = insert_soft(&mut materials);
     let stiff = materials
         .insert("stiff", Material::new(4e7, 0.25, 2500.0).unwrap())
         .unwrap();
@@ -243,16 +239,7 @@ fn mixed_pour(skin: f64, line_law: LineLaw, steps: usize) -> (Vec<Pose>, u64, us
     };
     let mut w = RodWorld::with_settings(materials, settings).unwrap();
     w.set_gravity(Vector::new(0.0, 0.0, -9.81)).unwrap();
-    let side = 0.03;
-    for (p, nrm) in [
-        (Vector::ZERO, Vector::Z),
-        (Vector::new(-0.5 * side, 0.0, 0.0), Vector::X),
-        (Vector::new(0.5 * side, 0.0, 0.0), -Vector::X),
-        (Vector::new(0.0, -0.5 * side, 0.0), Vector::Y),
-        (Vector::new(0.0, 0.5 * side, 0.0), -Vector::Y),
-    ] {
-        w.insert_wall(WallBuilder::plane(p, nrm, soft)).unwrap();
-    }
+    open_box(&mut w, 0.03, soft);
     // rows of near-parallel rods 0.2-1.2 mm apart, moving at up to 0.5 m/s: they collide
     // within a few milliseconds, side by side (parallel) and end on and crossed (points)
     let mut rng = Rng(0x51_7cc1_b727_220a);

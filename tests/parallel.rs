@@ -5,6 +5,8 @@
 //! contact's forces compared bit for bit after each step.
 #![cfg(feature = "parallel")]
 
+mod common;
+use common::{insert_soft, open_box};
 use rapier_rods::prelude::*;
 
 const RAD: f64 = 1e-3;
@@ -14,9 +16,7 @@ const LEN: f64 = 6e-3;
 /// the step is long and they pile up within a thousand steps.
 fn pour(parallel_pairs: usize) -> RodWorld {
     let mut materials = MaterialSet::new();
-    let soft = materials
-        .insert("soft", Material::new(1e7, 0.3, 1000.0).unwrap())
-        .unwrap();
+    let soft = insert_soft(&mut materials);
     // Mindlin is the default tangential law; rolling resistance adds the rolling springs
     let pair = PairProperties {
         rolling_friction: 0.05,
@@ -29,16 +29,7 @@ fn pour(parallel_pairs: usize) -> RodWorld {
     };
     let mut w = RodWorld::with_settings(materials, settings).unwrap();
     w.set_gravity(Vector::new(0.0, 0.0, -9.81)).unwrap();
-    let side = 0.03;
-    for (p, n) in [
-        (Vector::ZERO, Vector::Z),
-        (Vector::new(-0.5 * side, 0.0, 0.0), Vector::X),
-        (Vector::new(0.5 * side, 0.0, 0.0), -Vector::X),
-        (Vector::new(0.0, -0.5 * side, 0.0), Vector::Y),
-        (Vector::new(0.0, 0.5 * side, 0.0), -Vector::Y),
-    ] {
-        w.insert_wall(WallBuilder::plane(p, n, soft)).unwrap();
-    }
+    open_box(&mut w, 0.03, soft);
     // layers of 3 x 3 rods lying at assorted angles, 0.2 mm apart, every other one
     // moving up: they meet crossed, parallel and end first, and hit the walls
     let cell = LEN + 2.0 * RAD + 2e-4;

@@ -3,6 +3,8 @@
 //! down onto its axis, at its top within half the skin, all along its path; a ray past its
 //! end or beside it misses it.
 
+mod common;
+use common::insert_soft;
 use rapier_rods::prelude::*;
 
 const R: f64 = 2e-3;
@@ -12,9 +14,7 @@ const L: f64 = 20e-3;
 /// and `restitution`.
 fn soft_world(friction: f64, restitution: f64) -> (RodWorld, MaterialId) {
     let mut materials = MaterialSet::new();
-    let soft = materials
-        .insert("soft", Material::new(1e7, 0.3, 1000.0).unwrap())
-        .unwrap();
+    let soft = insert_soft(&mut materials);
     materials
         .set_default_pair(PairProperties::new(friction, restitution))
         .unwrap();

@@ -365,7 +365,8 @@ impl ContactStage {
             .zip(rod_pair_terms.iter_mut())
         {
             let mut touch = rod_pair_touch(pair, terms, ctx, axes, present);
-            let Some(contact) = &mut touch else {
+            // the terms are there whenever the rods touch: `rod_pair_touch` filled them
+            let (Some(contact), Some(terms)) = (&mut touch, terms.as_ref()) else {
                 pair.state = ContactState::default();
                 continue;
             };
@@ -391,7 +392,7 @@ impl ContactStage {
                 continue;
             }
             let age = pair.state.steps;
-            if let Some(forces) = &rod_pair_forces(pair, contact, ctx, axes, kin) {
+            if let Some(forces) = &rod_pair_forces(pair, contact, terms, ctx, axes, kin) {
                 add_rod_outcome(pair, age, forces, ctx, accumulated, records);
             }
         }
@@ -491,14 +492,16 @@ impl ContactStage {
             .with_min_len(PARALLEL_CHUNK)
             .for_each(|((pair, out), terms)| {
                 *out = None;
-                let Some(mut touch) = rod_pair_touch(pair, terms, ctx, axes, present) else {
+                let mut touch = rod_pair_touch(pair, terms, ctx, axes, present);
+                // the terms are there whenever the rods touch: `rod_pair_touch` filled them
+                let (Some(touch), Some(terms)) = (&mut touch, terms.as_ref()) else {
                     pair.state = ContactState::default();
                     return;
                 };
-                set_rod_strip(&mut touch, terms);
+                set_rod_strip(touch, terms);
                 if kin_step[pair.i as usize] == step && kin_step[pair.j as usize] == step {
                     let age = pair.state.steps;
-                    *out = rod_pair_forces(pair, &touch, ctx, axes, kin)
+                    *out = rod_pair_forces(pair, touch, terms, ctx, axes, kin)
                         .map(|forces| Outcome { age, forces });
                 }
             });
@@ -658,16 +661,10 @@ impl RodPairTerms {
 
 /// Gives two rods' line the pair's strip (none with the exact law). In place, after the
 /// geometry: the contact is large, and each move is a copy.
-fn set_rod_strip(touch: &mut crate::contact::Contact, terms: &Option<RodPairTerms>) {
-    let strip = terms.and_then(|terms| terms.strip);
-    if let (Some(line), Some(strip)) = (touch.line.as_mut(), strip) {
+fn set_rod_strip(touch: &mut crate::contact::Contact, terms: &RodPairTerms) {
+    if let (Some(line), Some(strip)) = (touch.line.as_mut(), terms.strip) {
         line.spring = LineSpring::FitLogHalfWidth(strip.log_half_width);
     }
-}
-
-/// `r₁ r₂ / (r₁ + r₂)` (m).
-fn reduced_radius(a: &RodAxis, b: &RodAxis) -> f64 {
-    a.radius * b.radius / (a.radius + b.radius)
 }
 
 fn rod_pair_constants<'a>(pair: &RodPair, ctx: &StageContext<'a>) -> &'a PairConstants {
@@ -680,6 +677,7 @@ fn rod_pair_constants<'a>(pair: &RodPair, ctx: &StageContext<'a>) -> &'a PairCon
 fn rod_pair_forces(
     pair: &mut RodPair,
     contact: &crate::contact::Contact,
+    terms: &RodPairTerms,
     ctx: &StageContext,
     axes: &[RodAxis],
     kin: &[Kinematics],
@@ -688,7 +686,7 @@ fn rod_pair_forces(
     let constants = rod_pair_constants(pair, ctx);
     let rolling = (constants.rolling_friction > 0.0)
         .then(|| {
-            let reduced = reduced_radius(&axes[i], &axes[j]);
+            let reduced = terms.radii.reduced;
             RollingAxis::of(axes[i].axis, Some(axes[j].axis), contact.normal, reduced)
         })
         .flatten();

@@ -30,6 +30,28 @@ pub fn world_with(
     (w, acrylic, brass, abs)
 }
 
+/// Inserts the tests' soft material, "soft" (E = 10 MPa, ν = 0.3, 1000 kg/m³): its step is
+/// long, so that a pour or a gas takes few steps.
+pub fn insert_soft(materials: &mut MaterialSet) -> MaterialId {
+    materials
+        .insert("soft", Material::new(1e7, 0.3, 1000.0).unwrap())
+        .unwrap()
+}
+
+/// An open box of side `side` (m) around the z axis: a floor at z = 0 and four side walls, all
+/// of `material`.
+pub fn open_box(w: &mut RodWorld, side: f64, material: MaterialId) {
+    for (p, n) in [
+        (Vector::ZERO, Vector::Z),
+        (Vector::new(-0.5 * side, 0.0, 0.0), Vector::X),
+        (Vector::new(0.5 * side, 0.0, 0.0), -Vector::X),
+        (Vector::new(0.0, -0.5 * side, 0.0), Vector::Y),
+        (Vector::new(0.0, 0.5 * side, 0.0), -Vector::Y),
+    ] {
+        w.insert_wall(WallBuilder::plane(p, n, material)).unwrap();
+    }
+}
+
 pub fn rel(a: f64, b: f64) -> f64 {
     ((a - b) / b).abs()
 }

@@ -91,7 +91,7 @@ pub fn rod_rod_contact_of_radii(
     line_half_width: f64,
 ) -> Option<Contact> {
     debug_assert!(
-        radii.reduced == a.radius * b.radius / (a.radius + b.radius),
+        *radii == RodPairRadii::of(a, b),
         "the radius terms of another pair"
     );
     let (s, t) = closest_axis_parameters(a, b);
