@@ -24,6 +24,10 @@
 //! serial against parallel (rayon's pool, all cores; `RAYON_NUM_THREADS` sets it) on the
 //! same worlds, interleaved, for the gas and the packed bed.
 //!
+//! `--coulomb` (with any of these) gives every pair the paper's Coulomb friction (eq 7)
+//! instead of the default Mindlin spring: the first stage's tangential law, for comparing with
+//! its binary law for law.
+//!
 //! `cargo run --release --example bench -- --profile gas|bed|packed|rest N STEPS [limit|rapier|writes] [--warm W]`
 //! steps one scene of N rods for a profiler (after W untimed steps) and prints its time a
 //! step; `limit` steps its bodies without colliders instead, `rapier` rapier's step alone in the DEM's world (no DEM stage
@@ -31,7 +35,9 @@
 //! steps, timed apart from the writes (what rapier's change tracking of the written bodies
 //! costs its step).
 
+use rapier_rods::contact::TangentialModel;
 use rapier_rods::prelude::*;
+use std::sync::OnceLock;
 use std::time::Instant;
 
 const R: f64 = 1e-3;
@@ -59,10 +65,18 @@ fn settings(narrow_phase: bool) -> DemSettings {
     }
 }
 
+/// The tangential law of every pair: the default Mindlin spring, or with `--coulomb` the
+/// paper's Coulomb friction (eq 7), the only one the first stage had (for a like-for-like
+/// comparison with its binary).
+static TANGENTIAL: OnceLock<TangentialModel> = OnceLock::new();
+
 fn materials(restitution: f64) -> MaterialSet {
     let mut m = MaterialSet::paper();
-    m.set_default_pair(PairProperties::new(0.3, restitution))
-        .unwrap();
+    m.set_default_pair(PairProperties {
+        tangential: *TANGENTIAL.get_or_init(TangentialModel::default),
+        ..PairProperties::new(0.3, restitution)
+    })
+    .unwrap();
     m
 }
 
@@ -251,6 +265,10 @@ fn median(mut v: Vec<f64>) -> f64 {
 }
 
 fn main() {
+    // `--coulomb` anywhere: every pair with eq 7's Coulomb friction
+    if std::env::args().any(|a| a == "--coulomb") {
+        TANGENTIAL.set(TangentialModel::Coulomb).unwrap();
+    }
     let mut reps = 3;
     let mut narrow_phase = false;
     let mut sizes = Vec::new();
@@ -258,7 +276,10 @@ fn main() {
     if std::env::args().nth(1).as_deref() == Some("--profile") {
         // `--profile gas|bed|packed|rest N STEPS [limit|rapier|writes|disable|speeds]`: one scene
         // stepped, for a profiler
-        let mut a: Vec<String> = std::env::args().skip(2).collect();
+        let mut a: Vec<String> = std::env::args()
+            .skip(2)
+            .filter(|s| s != "--coulomb")
+            .collect();
         // `--warm W`: W full steps before the timing, for a window that starts later
         let warm = match a.iter().position(|s| s == "--warm") {
             Some(k) if k + 1 < a.len() => {
@@ -365,10 +386,13 @@ fn main() {
             "--reps" => reps = args.next().and_then(|s| s.parse().ok()).unwrap_or(3),
             "--narrow-phase" => narrow_phase = true,
             "--parallel" => parallel = true,
+            "--coulomb" => {} // read above
             s => match s.parse() {
                 Ok(n) => sizes.push(n),
                 Err(_) => {
-                    eprintln!("bench: unknown argument {s:?} (sizes, --reps N, --narrow-phase)");
+                    eprintln!(
+                        "bench: unknown argument {s:?} (sizes, --reps N, --narrow-phase, --parallel, --coulomb)"
+                    );
                     std::process::exit(2);
                 }
             },

@@ -196,6 +196,9 @@ struct Spots {
     /// Whether any spot has a normal of its own.
     own_normals: bool,
     elastic: [f64; 4],
+    /// `sqrt(elastic)` (N^0.5), the spot's share of the mass under the damping's square root
+    /// (taken once for the line's two Gauss points, whose forces are equal).
+    root_elastic: [f64; 4],
     /// `c` of eq 5 per unit `sqrt(m)` (linear), or `α sqrt(k) δ^(1/4)` of eq 8 (Hertz).
     damping_per_root_mass: [f64; 4],
     /// Tangent stiffness `dF/dδ` (N/m).
@@ -258,6 +261,7 @@ fn load_spots(s: &mut Spots, contact: &Contact, law: LineLaw, pair: &PairConstan
             // each Gauss point: half the force and half the spring, and its share of the mass:
             // c_i = 2 ζ sqrt(m_i k/2), with m_i = m F_i/F applied by the caller
             let c = pair.damping_ratio * (2.0 * k).sqrt();
+            let root_half = (0.5 * elastic).sqrt();
             for (gauss, sign) in [-1.0, 1.0].into_iter().enumerate() {
                 let i = s.count;
                 match line.spots {
@@ -268,6 +272,7 @@ fn load_spots(s: &mut Spots, contact: &Contact, law: LineLaw, pair: &PairConstan
                     None => points[i] = line.center + offset * sign,
                 }
                 s.elastic[i] = 0.5 * elastic;
+                s.root_elastic[i] = root_half;
                 s.tangent[i] = 0.5 * k;
                 s.damping_per_root_mass[i] = c;
                 s.overlap[i] = mean;
@@ -289,6 +294,7 @@ fn load_spots(s: &mut Spots, contact: &Contact, law: LineLaw, pair: &PairConstan
             s.own_normals = true;
         }
         s.elastic[i] = elastic;
+        s.root_elastic[i] = elastic.sqrt();
         s.tangent[i] = 1.5 * k * root;
         s.damping_per_root_mass[i] = pair.alpha * k.sqrt() * root.sqrt();
         s.overlap[i] = p.overlap;
@@ -359,7 +365,7 @@ pub fn contact_forces(
         let (elastic, overlap, d) = (spots.elastic[i], spots.overlap[i], spots.offset[i]);
         let spot_normal = spots.normal[i];
         // the spot's share of the contact point's mass, m × F_i/F, under the square root
-        let c = spots.damping_per_root_mass[i] * root_mass_per_total * elastic.sqrt();
+        let c = spots.damping_per_root_mass[i] * root_mass_per_total * spots.root_elastic[i];
         let rate = -v_now.dot(spot_normal) - w_now.cross(d).dot(spot_normal);
         let mut damping = c * rate;
         // Onset correction. The dashpot force rises steeply when the contact begins, inside a

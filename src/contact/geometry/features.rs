@@ -97,10 +97,7 @@ impl Face {
 
     /// Whether `p` projects into the polygon.
     pub fn contains(&self, p: Vector) -> bool {
-        self.sides().iter().all(|e| {
-            let d = (p - e.point).dot(e.inward);
-            d > 0.0 || (e.closed && d == 0.0)
-        })
+        self.contains_and_fade(p).0
     }
 
     /// How far (m) `p` projects inside the polygon: the smallest distance to its sides
@@ -116,11 +113,21 @@ impl Face {
     /// but the [`FaceEdge::continued`] ones): where a cap on the face hands over to an edge
     /// (infinite if no side ends the surface).
     pub fn fade_distance(&self, p: Vector) -> f64 {
-        self.sides()
-            .iter()
-            .filter(|e| !e.continued)
-            .map(|e| (p - e.point).dot(e.inward))
-            .fold(f64::INFINITY, f64::min)
+        self.contains_and_fade(p).1
+    }
+
+    /// [`Face::contains`] and [`Face::fade_distance`] of `p` at once: a cap's end needs both,
+    /// and each side's distance is then taken once, not twice.
+    pub fn contains_and_fade(&self, p: Vector) -> (bool, f64) {
+        let (mut inside, mut fade) = (true, f64::INFINITY);
+        for e in self.sides() {
+            let d = (p - e.point).dot(e.inward);
+            inside &= d > 0.0 || (e.closed && d == 0.0);
+            if !e.continued {
+                fade = fade.min(d);
+            }
+        }
+        (inside, fade)
     }
 
     /// The stretch `[lo, hi]` of the rod's axis parameters (within `[-L/2, L/2]`) whose points

@@ -93,7 +93,8 @@ pub fn rod_face_contact(rod: &RodAxis, face: &Face) -> Option<Contact> {
         }
         let s = if i == 0 { -h } else { h };
         let end = rod.point(s);
-        if !face.contains(end) || height(s) < 0.0 {
+        let (inside, fade) = face.contains_and_fade(end);
+        if !inside || height(s) < 0.0 {
             continue;
         }
         let outward = if i == 0 { -rod.axis } else { rod.axis };
@@ -111,7 +112,7 @@ pub fn rod_face_contact(rod: &RodAxis, face: &Face) -> Option<Contact> {
         // twice and the force is continuous as the end crosses the side. A side shared with a
         // coplanar neighbour has no edge beyond: the neighbour takes the whole cap as the end
         // crosses, so there is no fade.
-        let (fade, patch) = (face.fade_distance(end), cap_patch(r));
+        let patch = cap_patch(r);
         // a whole patch inside: weight 1 without the division (`fade / patch` >= 1 there)
         let weight = if fade >= patch {
             1.0
