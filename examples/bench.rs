@@ -17,23 +17,23 @@
 //! table: rod-steps per second (median of the repetitions, and the range), the DEM stage and
 //! rapier's step per step, contacts per step, list builds, and the ratio to the limit.
 //!
-//! `cargo run --release --example bench [-- [--reps N] [--narrow-phase] N...]`
+//! `cargo run --release --example bench [-- [--reps N] [--narrow-phase] [--coulomb] N...]`
 //! (default sizes 1000 10000 50000 100000, 3 repetitions)
 //!
 //! `cargo run --release --example bench -- --parallel [--reps N] N...` times the contact stage
 //! serial against parallel (rayon's pool, all cores; `RAYON_NUM_THREADS` sets it) on the
 //! same worlds, interleaved, for the gas and the packed bed.
 //!
-//! `--coulomb` (with any of these) gives every pair the paper's Coulomb friction (eq 7)
-//! instead of the default Mindlin spring: the first stage's tangential law, for comparing with
-//! its binary law for law.
-//!
-//! `cargo run --release --example bench -- --profile gas|bed|packed|rest N STEPS [limit|rapier|writes] [--warm W]`
+//! `cargo run --release --example bench -- --profile gas|bed|packed|rest N STEPS [limit|rapier|writes] [--warm W] [--coulomb]`
 //! steps one scene of N rods for a profiler (after W untimed steps) and prints its time a
 //! step; `limit` steps its bodies without colliders instead, `rapier` rapier's step alone in the DEM's world (no DEM stage
 //! between the steps), `writes` rapier's step with only the DEM's force writes between the
 //! steps, timed apart from the writes (what rapier's change tracking of the written bodies
 //! costs its step).
+//!
+//! `--coulomb`, in any of these modes and at any place among the arguments, gives every pair
+//! the paper's Coulomb friction (eq 7) instead of the default Mindlin spring: the first stage's
+//! only tangential law, for comparing with its binary law for law.
 
 use rapier_rods::contact::TangentialModel;
 use rapier_rods::prelude::*;
@@ -265,21 +265,19 @@ fn median(mut v: Vec<f64>) -> f64 {
 }
 
 fn main() {
-    // `--coulomb` anywhere: every pair with eq 7's Coulomb friction
-    if std::env::args().any(|a| a == "--coulomb") {
+    // `--coulomb` anywhere: every pair with eq 7's Coulomb friction; the rest is read without it
+    let (coulomb, argv): (Vec<String>, Vec<String>) =
+        std::env::args().skip(1).partition(|a| a == "--coulomb");
+    if !coulomb.is_empty() {
         TANGENTIAL.set(TangentialModel::Coulomb).unwrap();
     }
     let mut reps = 3;
     let mut narrow_phase = false;
     let mut sizes = Vec::new();
-    let mut args = std::env::args().skip(1);
-    if std::env::args().nth(1).as_deref() == Some("--profile") {
+    if argv.first().map(String::as_str) == Some("--profile") {
         // `--profile gas|bed|packed|rest N STEPS [limit|rapier|writes|disable|speeds]`: one scene
         // stepped, for a profiler
-        let mut a: Vec<String> = std::env::args()
-            .skip(2)
-            .filter(|s| s != "--coulomb")
-            .collect();
+        let mut a: Vec<String> = argv[1..].to_vec();
         // `--warm W`: W full steps before the timing, for a window that starts later
         let warm = match a.iter().position(|s| s == "--warm") {
             Some(k) if k + 1 < a.len() => {
@@ -381,12 +379,12 @@ fn main() {
         return;
     }
     let mut parallel = false;
+    let mut args = argv.into_iter();
     while let Some(a) = args.next() {
         match a.as_str() {
             "--reps" => reps = args.next().and_then(|s| s.parse().ok()).unwrap_or(3),
             "--narrow-phase" => narrow_phase = true,
             "--parallel" => parallel = true,
-            "--coulomb" => {} // read above
             s => match s.parse() {
                 Ok(n) => sizes.push(n),
                 Err(_) => {

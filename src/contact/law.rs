@@ -196,8 +196,8 @@ struct Spots {
     /// Whether any spot has a normal of its own.
     own_normals: bool,
     elastic: [f64; 4],
-    /// `sqrt(elastic)` (N^0.5), the spot's share of the mass under the damping's square root
-    /// (taken once for the line's two Gauss points, whose forces are equal).
+    /// `sqrt(elastic)` (N^0.5): the `sqrt(F_i)` of the spot's mass share `sqrt(m F_i/F)` in its
+    /// damping (taken once for the line's two Gauss points, whose forces are equal).
     root_elastic: [f64; 4],
     /// `c` of eq 5 per unit `sqrt(m)` (linear), or `α sqrt(k) δ^(1/4)` of eq 8 (Hertz).
     damping_per_root_mass: [f64; 4],

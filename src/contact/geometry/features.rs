@@ -116,8 +116,8 @@ impl Face {
         self.contains_and_fade(p).1
     }
 
-    /// [`Face::contains`] and [`Face::fade_distance`] of `p` at once: a cap's end needs both,
-    /// and each side's distance is then taken once, not twice.
+    /// [`Face::contains`] and [`Face::fade_distance`] (m) of `p` at once: a cap's end needs
+    /// both, and each side's distance is then taken once, not twice.
     pub fn contains_and_fade(&self, p: Vector) -> (bool, f64) {
         let (mut inside, mut fade) = (true, f64::INFINITY);
         for e in self.sides() {
