@@ -264,6 +264,25 @@ fn median(mut v: Vec<f64>) -> f64 {
     v[v.len() / 2]
 }
 
+/// Exits with `message` on standard error (status 2).
+fn fail(message: &str) -> ! {
+    eprintln!("bench: {message}");
+    std::process::exit(2)
+}
+
+/// The count given for `what`, or an error naming it and what was given instead.
+fn count(what: &str, text: Option<&String>) -> usize {
+    match text.map(|t| t.parse()) {
+        Some(Ok(v)) => v,
+        _ => fail(&format!("{what} wants a whole number, not {}", shown(text))),
+    }
+}
+
+/// An argument as an error message quotes it, or "nothing" where it is missing.
+fn shown(text: Option<&String>) -> String {
+    text.map_or("nothing".into(), |t| format!("{t:?}"))
+}
+
 fn main() {
     // `--coulomb` anywhere: every pair with eq 7's Coulomb friction; the rest is read without it
     let (coulomb, argv): (Vec<String>, Vec<String>) =
@@ -280,35 +299,47 @@ fn main() {
         let mut a: Vec<String> = argv[1..].to_vec();
         // `--warm W`: W full steps before the timing, for a window that starts later
         let warm = match a.iter().position(|s| s == "--warm") {
-            Some(k) if k + 1 < a.len() => {
-                let w = a[k + 1].parse().unwrap_or(0);
+            Some(k) => {
+                let w = count("--warm", a.get(k + 1));
                 a.drain(k..k + 2);
                 w
             }
-            _ => 0,
+            None => 0,
         };
-        let (n, steps) = (a[1].parse().unwrap_or(1000), a[2].parse().unwrap_or(1000));
-        let mut w = match a[0].as_str() {
-            "gas" => gas(n, false),
-            "bed" => first_stage_bed(n, false),
-            "rest" => bed(n, false, false),
-            _ => bed(n, false, true),
+        let (n, steps) = (count("N", a.get(1)), count("STEPS", a.get(2)));
+        let mode = a.get(3).map(String::as_str);
+        let modes = ["limit", "disable", "rapier", "writes", "speeds"];
+        if mode.is_some_and(|m| !modes.contains(&m)) || a.len() > 4 {
+            fail(&format!(
+                "unknown arguments {:?} after STEPS (one of {modes:?})",
+                &a[3..]
+            ));
+        }
+        let mut w = match a.first().map(String::as_str) {
+            Some("gas") => gas(n, false),
+            Some("bed") => first_stage_bed(n, false),
+            Some("rest") => bed(n, false, false),
+            Some("packed") => bed(n, false, true),
+            _ => fail(&format!(
+                "unknown scene {} (gas, bed, packed or rest)",
+                shown(a.first())
+            )),
         };
         for _ in 0..warm {
             w.step();
         }
-        if a.get(3).map(String::as_str) == Some("limit") {
+        if mode == Some("limit") {
             let mut p = limit(&w);
             println!("{} µs/step (limit)", time_limit(&mut p, steps) * 1e6);
             return;
         }
-        if a.get(3).map(String::as_str) == Some("disable") {
+        if mode == Some("disable") {
             let handles: Vec<_> = w.dem.rods().map(|r| r.0.collider).collect();
             for h in handles {
                 w.physics.colliders[h].set_enabled(false);
             }
         }
-        if a.get(3).map(String::as_str) == Some("rapier") {
+        if mode == Some("rapier") {
             // rapier's step alone in the DEM's world (colliders, proxies and all), after a few
             // full steps: against `limit`, what the rods' colliders cost rapier; against the
             // rapier column of a full run, what the DEM stage between its steps costs it
@@ -323,7 +354,7 @@ fn main() {
             println!("{} µs/step (rapier alone, DEM world)", per_step * 1e6);
             return;
         }
-        if a.get(3).map(String::as_str) == Some("writes") {
+        if mode == Some("writes") {
             // rapier's step with the DEM's force writes alone: every rod's force rewritten
             // (unchanged) through `get_mut`, as the stage does, which marks the body modified;
             // against `rapier`, what rapier's change tracking costs a step
@@ -355,7 +386,7 @@ fn main() {
             );
             return;
         }
-        if a.get(3).map(String::as_str) == Some("speeds") {
+        if mode == Some("speeds") {
             for k in 0..steps {
                 w.step();
                 if k % (steps / 10).max(1) == 0 {
@@ -382,17 +413,14 @@ fn main() {
     let mut args = argv.into_iter();
     while let Some(a) = args.next() {
         match a.as_str() {
-            "--reps" => reps = args.next().and_then(|s| s.parse().ok()).unwrap_or(3),
+            "--reps" => reps = count("--reps", args.next().as_ref()),
             "--narrow-phase" => narrow_phase = true,
             "--parallel" => parallel = true,
             s => match s.parse() {
                 Ok(n) => sizes.push(n),
-                Err(_) => {
-                    eprintln!(
-                        "bench: unknown argument {s:?} (sizes, --reps N, --narrow-phase, --parallel, --coulomb)"
-                    );
-                    std::process::exit(2);
-                }
+                Err(_) => fail(&format!(
+                    "unknown argument {s:?} (sizes, --reps N, --narrow-phase, --parallel, --coulomb)"
+                )),
             },
         }
     }
