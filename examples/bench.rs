@@ -17,14 +17,14 @@
 //! table: rod-steps per second (median of the repetitions, and the range), the DEM stage and
 //! rapier's step per step, contacts per step, list builds, and the ratio to the limit.
 //!
-//! `cargo run --release --example bench [-- [--reps N] [--narrow-phase] [--coulomb] N...]`
+//! `cargo run --release --example bench [-- [--reps N] [--narrow-phase] [--coulomb] [--no-records] N...]`
 //! (default sizes 1000 10000 50000 100000, 3 repetitions)
 //!
 //! `cargo run --release --example bench -- --parallel [--reps N] N...` times the contact stage
 //! serial against parallel (rayon's pool, all cores; `RAYON_NUM_THREADS` sets it) on the
 //! same worlds, interleaved, for the gas and the packed bed.
 //!
-//! `cargo run --release --example bench -- --profile gas|bed|packed|rest N STEPS [limit|rapier|writes] [--warm W] [--coulomb]`
+//! `cargo run --release --example bench -- --profile gas|bed|packed|rest N STEPS [limit|rapier|writes] [--warm W] [--coulomb] [--no-records]`
 //! steps one scene of N rods for a profiler (after W untimed steps) and prints its time a
 //! step; `limit` steps its bodies without colliders instead, `rapier` rapier's step alone in the DEM's world (no DEM stage
 //! between the steps), `writes` rapier's step with only the DEM's force writes between the
@@ -33,7 +33,9 @@
 //!
 //! `--coulomb`, in any of these modes and at any place among the arguments, gives every pair
 //! the paper's Coulomb friction (eq 7) instead of the default Mindlin spring: the first stage's
-//! only tangential law, for comparing with its binary law for law.
+//! only tangential law, for comparing with its binary law for law. `--no-records`, likewise,
+//! runs the DEM without its per-contact records (`DemPipeline::set_contact_records(false)`; the
+//! contact counts then read 0).
 
 use rapier_rods::contact::TangentialModel;
 use rapier_rods::prelude::*;
@@ -70,6 +72,9 @@ fn settings(narrow_phase: bool) -> DemSettings {
 /// comparison with its binary).
 static TANGENTIAL: OnceLock<TangentialModel> = OnceLock::new();
 
+/// Whether the DEM keeps its per-contact records: yes, or no with `--no-records`.
+static RECORDS: OnceLock<bool> = OnceLock::new();
+
 fn materials(restitution: f64) -> MaterialSet {
     let mut m = MaterialSet::paper();
     m.set_default_pair(PairProperties {
@@ -91,6 +96,7 @@ fn gas(n: usize, narrow_phase: bool) -> RodWorld {
         materials.id("abs").unwrap(),
     );
     let mut w = RodWorld::with_settings(materials, settings(narrow_phase)).unwrap();
+    w.dem.set_contact_records(*RECORDS.get_or_init(|| true));
     w.set_gravity(Vector::ZERO).unwrap();
     for axis in [Vector::X, Vector::Y, Vector::Z] {
         for s in [-1.0, 1.0] {
@@ -143,6 +149,7 @@ fn rows_on_floor(n: usize, narrow_phase: bool, packed: bool, pitch: f64, sink: f
         materials.id("abs").unwrap(),
     );
     let mut w = RodWorld::with_settings(materials, settings(narrow_phase)).unwrap();
+    w.dem.set_contact_records(*RECORDS.get_or_init(|| true));
     let columns = n.div_ceil(50) as f64;
     let reach = columns * (L + 2.0 * R + 1e-3);
     w.insert_wall(WallBuilder::cuboid(
@@ -290,6 +297,10 @@ fn main() {
     if !coulomb.is_empty() {
         TANGENTIAL.set(TangentialModel::Coulomb).unwrap();
     }
+    // `--no-records` anywhere: the DEM keeps no per-contact records
+    let (no_records, argv): (Vec<String>, Vec<String>) =
+        argv.into_iter().partition(|a| a == "--no-records");
+    RECORDS.set(no_records.is_empty()).unwrap();
     let mut reps = 3;
     let mut narrow_phase = false;
     let mut sizes = Vec::new();
@@ -419,7 +430,7 @@ fn main() {
             s => match s.parse() {
                 Ok(n) => sizes.push(n),
                 Err(_) => fail(&format!(
-                    "unknown argument {s:?} (sizes, --reps N, --narrow-phase, --parallel, --coulomb)"
+                    "unknown argument {s:?} (sizes, --reps N, --narrow-phase, --parallel, --coulomb, --no-records)"
                 )),
             },
         }

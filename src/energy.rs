@@ -57,8 +57,7 @@
 //! the sum). Rods inserted or removed bring or take their energy: the ledger counts it as
 //! [`EnergyBalance::inserted`] and [`EnergyBalance::removed`].
 
-use crate::contact::Kinematics;
-use crate::pipeline::{ContactOther, ContactRecord};
+use crate::contact::{ContactForces, Kinematics};
 use rapier3d_f64::dynamics::RigidBody;
 use rapier3d_f64::math::Vector;
 
@@ -158,6 +157,72 @@ impl Rates {
         self.tangential += other.tangential * factor;
         self.rolling += other.rolling * factor;
         self.walls += other.walls * factor;
+    }
+}
+
+/// What one step's contacts add up to, summed contact by contact as the contact stage makes
+/// them (in the order of [`DemPipeline::contacts`](crate::pipeline::DemPipeline::contacts)):
+/// the power of each channel, for the ledger, and, when the records are not kept, the energy
+/// stored in the contacts' springs, for the balance. Summed as the forces are made, so that
+/// neither needs a pass over the records.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) struct ContactSums {
+    rates: Rates,
+    /// Σ of the normal springs' energy, `elastic - tangential - rolling` (J).
+    pub normal_elastic: f64,
+    /// Σ of the tangential springs' energy (J).
+    pub tangential_elastic: f64,
+    /// Σ of the rolling springs' energy (J).
+    pub rolling_elastic: f64,
+    /// Σ of the contacts' whole stored energy, `elastic_energy` (J).
+    pub elastic: f64,
+    /// Whether the stored energies were summed (the step kept no records).
+    pub stored: bool,
+}
+
+impl Default for ContactSums {
+    /// Nothing summed. `elastic` starts at -0, as `Iterator::sum` does, so that no contacts
+    /// give the same bits as the sum over no records.
+    fn default() -> Self {
+        ContactSums {
+            rates: Rates::default(),
+            normal_elastic: 0.0,
+            tangential_elastic: 0.0,
+            rolling_elastic: 0.0,
+            elastic: -0.0,
+            stored: false,
+        }
+    }
+}
+
+impl ContactSums {
+    /// Nothing summed yet, for a step that sums the stored energies if `stored`.
+    pub(crate) fn new(stored: bool) -> Self {
+        ContactSums {
+            stored,
+            ..ContactSums::default()
+        }
+    }
+
+    /// Adds one contact's powers; `wall` is the kinematics of the wall it touches, if any (a
+    /// moving wall works on the rods: they gain `F·v - τ₂·ω` of it, since the contact's power
+    /// on both bodies is what the law dissipates and stores, from relative motion).
+    pub(crate) fn add_rates(&mut self, f: &ContactForces, wall: Option<&Kinematics>) {
+        self.rates.normal += f.normal_dissipation;
+        self.rates.tangential += f.tangential_power;
+        self.rates.rolling += f.rolling_power;
+        if let Some(wall) = wall.filter(|w| moves(w)) {
+            self.rates.walls += f.force.dot(wall.linvel) - f.torque2.dot(wall.angvel);
+        }
+    }
+
+    /// Adds one contact's stored energies (summed only when the contacts' records, which
+    /// hold them, are not kept).
+    pub(crate) fn add_stored(&mut self, f: &ContactForces) {
+        self.tangential_elastic += f.tangential_energy;
+        self.rolling_elastic += f.rolling_energy;
+        self.normal_elastic += f.elastic_energy - f.tangential_energy - f.rolling_energy;
+        self.elastic += f.elastic_energy;
     }
 }
 
@@ -287,35 +352,15 @@ impl EnergyLedger {
         self.dt
     }
 
-    /// Takes in one step's contacts (computed at the positions of time [`Self::time`]
-    /// after the call) and step `dt` (s). `walls` gives the walls' velocities, by index.
-    pub(crate) fn record_step(
-        &mut self,
-        contacts: &[ContactRecord],
-        walls: &[Kinematics],
-        dt: f64,
-    ) {
+    /// Takes in one step's contacts, summed (computed at the positions of time [`Self::time`]
+    /// after the call), and step `dt` (s).
+    pub(crate) fn record_step(&mut self, sums: &ContactSums, dt: f64) {
         if self.steps > 0 {
             let (rates, last) = (self.rates, self.dt);
             self.settled.add_scaled(&rates, last);
             self.time += last;
         }
-        let mut rates = Rates::default();
-        for c in contacts {
-            let f = &c.forces;
-            rates.normal += f.normal_dissipation;
-            rates.tangential += f.tangential_power;
-            rates.rolling += f.rolling_power;
-            if let ContactOther::Wall(w, _) = c.other {
-                let wall = &walls[w as usize];
-                if moves(wall) {
-                    // The rods gain F·v - τ₂·ω of the wall: the contact's power on both
-                    // bodies is what the law dissipates and stores, from relative motion.
-                    rates.walls += f.force.dot(wall.linvel) - f.torque2.dot(wall.angvel);
-                }
-            }
-        }
-        self.rates = rates;
+        self.rates = sums.rates;
         self.dt = dt;
         self.steps += 1;
     }

@@ -232,24 +232,29 @@ fn rolling_resistance_takes_mu_r_n_per_metre_rolled() {
     assert!(rel(b.dissipated(), lost) < 0.01, "{b:?}");
 }
 
-#[test]
-fn a_rising_wall_does_its_force_times_its_travel() {
-    let materials = MaterialSet::paper();
-    let (brass, abs) = (materials.id("brass").unwrap(), materials.id("abs").unwrap());
-    let mut w = RodWorld::new(materials);
-    let lift = 0.05; // m/s
+/// Registers a floor z = 0 of `material` on a kinematic body rising at `speed` (m/s).
+fn rising_floor(w: &mut RodWorld, speed: f64, material: MaterialId) {
     let p = &mut w.physics;
     let body = p
         .bodies
-        .insert(RigidBodyBuilder::kinematic_velocity_based().linvel(Vector::new(0.0, 0.0, lift)));
+        .insert(RigidBodyBuilder::kinematic_velocity_based().linvel(Vector::new(0.0, 0.0, speed)));
     let collider = p.colliders.insert_with_parent(
         ColliderBuilder::new(SharedShape::halfspace(Vector::Z)),
         body,
         &mut p.bodies,
     );
     w.dem
-        .register_wall(collider, &p.bodies, &mut p.colliders, abs)
+        .register_wall(collider, &p.bodies, &mut p.colliders, material)
         .unwrap();
+}
+
+#[test]
+fn a_rising_wall_does_its_force_times_its_travel() {
+    let materials = MaterialSet::paper();
+    let (brass, abs) = (materials.id("brass").unwrap(), materials.id("abs").unwrap());
+    let mut w = RodWorld::new(materials);
+    let lift = 0.05; // m/s
+    rising_floor(&mut w, lift, abs);
     let rod = w
         .insert_rod(
             RodBuilder::new(R, L, brass)
@@ -386,5 +391,98 @@ fn rods_inserted_and_removed_keep_the_books() {
         (b.total() - start).abs() < 1e-2 * m * G * z,
         "total {} J, start {start} J",
         b.total()
+    );
+}
+
+/// A rising kinematic floor (its work enters the ledger), two brass rods lying on it side by
+/// side in contact, and a third dropped tilted and spinning across them, with friction, the
+/// Mindlin spring and rolling resistance: every pattern's books (rod-rod and rod-wall, lines
+/// and caps, springs and dashpots, a moving wall).
+fn rubbing_heap(records: bool) -> RodWorld {
+    let mut materials = MaterialSet::paper();
+    materials
+        .set_default_pair(PairProperties {
+            rolling_friction: 0.05,
+            ..props(0.3, 0.6, TangentialModel::Mindlin)
+        })
+        .unwrap();
+    let (brass, abs) = (materials.id("brass").unwrap(), materials.id("abs").unwrap());
+    let mut w = RodWorld::new(materials);
+    w.dem.set_contact_records(records);
+    w.set_gravity(Vector::new(0.0, 0.0, -G)).unwrap();
+    rising_floor(&mut w, 0.02, abs);
+    for y in [-1.0, 1.0] {
+        w.insert_rod(
+            RodBuilder::new(R, L, brass)
+                .axis(Vector::X)
+                .translation(Vector::new(0.0, y * (R - 1e-7), R - 1e-7)),
+        )
+        .unwrap();
+    }
+    let tilt = 5f64.to_radians();
+    w.insert_rod(
+        RodBuilder::new(R, L, brass)
+            .axis(Vector::new(tilt.sin(), tilt.cos(), 0.0))
+            .translation(Vector::new(0.01, 0.0, 3.0 * R + 2e-4))
+            .linvel(Vector::new(0.05, 0.0, -0.1))
+            .angvel(Vector::new(0.5, -0.3, 2.0)),
+    )
+    .unwrap();
+    w.use_auto_time_step().unwrap();
+    w
+}
+
+#[test]
+fn without_contact_records_the_motion_and_the_books_are_the_same_to_the_last_bit() {
+    let (mut kept, mut lean) = (rubbing_heap(true), rubbing_heap(false));
+    assert!(kept.dem.keeps_contact_records() && !lean.dem.keeps_contact_records());
+    let (mut rod_rod, mut rod_wall, mut springs) = (0usize, 0usize, 0.0f64);
+    let bits = |b: &EnergyBalance| b.terms().map(|(_, x)| x.to_bits());
+    for step in 0..4000 {
+        kept.step();
+        lean.step();
+        assert!(lean.contacts().is_empty(), "step {step}: records kept");
+        for c in kept.contacts() {
+            match c.other {
+                ContactOther::Rod(_) => rod_rod += 1,
+                ContactOther::Wall(..) => rod_wall += 1,
+            }
+        }
+        let rods: Vec<RodHandle> = kept.dem.rods().map(|r| r.0).collect();
+        for (i, rod) in rods.into_iter().enumerate() {
+            let (a, b) = (kept.rod_body(rod), lean.rod_body(rod));
+            assert_eq!(
+                (a.translation(), a.rotation(), a.linvel(), a.angvel()),
+                (b.translation(), b.rotation(), b.linvel(), b.angvel()),
+                "step {step}, rod {i}"
+            );
+        }
+        let balance = kept.energy();
+        assert_eq!(
+            bits(&balance),
+            bits(&lean.energy()),
+            "step {step}: the balances differ"
+        );
+        springs = springs.max(balance.tangential_elastic.min(balance.rolling_elastic));
+        assert_eq!(
+            kept.elastic_energy().to_bits(),
+            lean.elastic_energy().to_bits(),
+            "step {step}: the stored energies differ"
+        );
+    }
+    let books = kept.energy();
+    // the heap exercised every part of the books (measured: 37 rod-rod and 682 rod-wall
+    // records)
+    assert!(
+        rod_rod > 20 && rod_wall > 500,
+        "{rod_rod} rod-rod, {rod_wall} rod-wall"
+    );
+    assert!(
+        books.wall_work > 0.0 && books.friction > 0.0 && books.rolling_resistance > 0.0,
+        "{books:?}"
+    );
+    assert!(
+        books.normal_damping > 0.0 && springs > 0.0,
+        "{books:?}, springs {springs} J"
     );
 }

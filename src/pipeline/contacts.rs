@@ -9,6 +9,7 @@ use crate::contact::{
     contact_forces, ContactForces, ContactState, Kinematics, LawSettings, LineLaw, LineSpring,
     PairConstants, RollingAxis,
 };
+use crate::energy::ContactSums;
 use crate::neighbors::{
     end_displacement_sq, ListedWall, NeighborList, RodPair, RodsView, WallPair,
 };
@@ -35,6 +36,10 @@ pub(crate) struct StageContext<'a> {
 pub(crate) struct ContactStage {
     pub list: NeighborList,
     pub records: Vec<ContactRecord>,
+    /// Whether the step leaves `records` empty ([`super::DemPipeline::set_contact_records`]).
+    pub skip_records: bool,
+    /// The step's contacts summed for the energy ledger and balance.
+    pub sums: ContactSums,
     axes: Vec<RodAxis>,
     /// Each rod's velocities at the last call, for the centred velocities of the dashpots.
     previous_velocity: Vec<(Vector, Vector)>,
@@ -115,12 +120,6 @@ impl ContactStage {
         self.previous_velocity[i]
     }
 
-    /// Each wall's kinematics as the last call read them (a moving wall's velocities, for the
-    /// energy ledger's wall work).
-    pub fn wall_kinematics(&self) -> &[Kinematics] {
-        &self.wall_kinematics
-    }
-
     /// Takes rod `index` out: it is absent from the next list build (forced now) and from the
     /// last step's records.
     pub fn remove_rod(&mut self, index: usize) {
@@ -145,6 +144,7 @@ impl ContactStage {
         narrow_phase: &NarrowPhase,
     ) {
         self.records.clear();
+        self.sums = ContactSums::new(self.skip_records);
         self.step += 1;
         let cells = ctx.rods.len() * ctx.materials;
         if self.wall_springs.len() != cells {
@@ -349,6 +349,8 @@ impl ContactStage {
         let ContactStage {
             list,
             records,
+            skip_records,
+            sums,
             axes,
             previous_velocity,
             accumulated,
@@ -359,6 +361,7 @@ impl ContactStage {
             rod_pair_terms,
             ..
         } = self;
+        let mut sink = Sink::new(accumulated, records, *skip_records, sums);
         for (pair, terms) in list
             .rod_pairs_mut()
             .iter_mut()
@@ -393,7 +396,7 @@ impl ContactStage {
             }
             let age = pair.state.steps;
             if let Some(forces) = &rod_pair_forces(pair, contact, terms, ctx, axes, kin) {
-                add_rod_outcome(pair, age, forces, ctx, accumulated, records);
+                add_rod_outcome(pair, age, forces, ctx, &mut sink);
             }
         }
     }
@@ -406,6 +409,8 @@ impl ContactStage {
         let ContactStage {
             list,
             records,
+            skip_records,
+            sums,
             axes,
             previous_velocity,
             accumulated,
@@ -417,6 +422,7 @@ impl ContactStage {
             wall_springs,
             ..
         } = self;
+        let mut sink = Sink::new(accumulated, records, *skip_records, sums);
         for pair in list.wall_pairs_mut() {
             let i = pair.rod as usize;
             let mut spring =
@@ -442,7 +448,7 @@ impl ContactStage {
             let forces = wall_pair_forces(pair, contact, ctx, axes, wall_kinematics, kin);
             store_spring(wall_springs, ctx, pair, spring);
             if let Some(forces) = &forces {
-                add_wall_outcome(pair, age, forces, ctx, accumulated, records);
+                add_wall_outcome(pair, age, forces, ctx, wall_kinematics, &mut sink);
             }
         }
     }
@@ -472,6 +478,8 @@ impl ContactStage {
         let ContactStage {
             list,
             records,
+            skip_records,
+            sums,
             axes,
             accumulated,
             present,
@@ -482,6 +490,7 @@ impl ContactStage {
             rod_pair_terms,
             ..
         } = self;
+        let mut sink = Sink::new(accumulated, records, *skip_records, sums);
         let pairs = list.rod_pairs_mut();
         rod_outcomes.resize(pairs.len(), None);
         let (axes, present, kin, kin_step, step) = (&*axes, &*present, &*kin, &*kin_step, *step);
@@ -507,7 +516,7 @@ impl ContactStage {
             });
         for (pair, out) in pairs.iter().zip(rod_outcomes.iter()) {
             if let Some(Outcome { age, forces }) = out {
-                add_rod_outcome(pair, *age, forces, ctx, accumulated, records);
+                add_rod_outcome(pair, *age, forces, ctx, &mut sink);
             }
         }
     }
@@ -519,6 +528,8 @@ impl ContactStage {
         let ContactStage {
             list,
             records,
+            skip_records,
+            sums,
             axes,
             accumulated,
             present,
@@ -530,6 +541,7 @@ impl ContactStage {
             wall_outcomes,
             ..
         } = self;
+        let mut sink = Sink::new(accumulated, records, *skip_records, sums);
         let pairs = list.wall_pairs_mut();
         wall_outcomes.resize(pairs.len(), (None, f64::NAN));
         let (axes, present, kin, kin_step, step) = (&*axes, &*present, &*kin, &*kin_step, *step);
@@ -557,7 +569,7 @@ impl ContactStage {
         for (pair, (out, spring)) in pairs.iter().zip(wall_outcomes.iter()) {
             store_spring(wall_springs, ctx, pair, *spring);
             if let Some(Outcome { age, forces }) = out {
-                add_wall_outcome(pair, *age, forces, ctx, accumulated, records);
+                add_wall_outcome(pair, *age, forces, ctx, walls, &mut sink);
             }
         }
     }
@@ -729,17 +741,44 @@ fn evaluate(
     forces
 }
 
+/// Where a contact's outcome goes: its force and torques onto the rods' accumulators, its
+/// powers and stored energies into the step's sums, and its record, if records are kept.
+struct Sink<'a> {
+    accumulated: &'a mut [(Vector, Vector)],
+    records: Option<&'a mut Vec<ContactRecord>>,
+    sums: &'a mut ContactSums,
+}
+
+impl<'a> Sink<'a> {
+    fn new(
+        accumulated: &'a mut [(Vector, Vector)],
+        records: &'a mut Vec<ContactRecord>,
+        skip_records: bool,
+        sums: &'a mut ContactSums,
+    ) -> Self {
+        Sink {
+            accumulated,
+            records: (!skip_records).then_some(records),
+            sums,
+        }
+    }
+}
+
 fn add_rod_outcome(
     pair: &RodPair,
     age: u32,
     forces: &ContactForces,
     ctx: &StageContext,
-    accumulated: &mut [(Vector, Vector)],
-    records: &mut Vec<ContactRecord>,
+    sink: &mut Sink,
 ) {
+    accumulate(sink.accumulated, pair.i as usize, forces, true);
+    accumulate(sink.accumulated, pair.j as usize, forces, false);
+    sink.sums.add_rates(forces, None);
+    let Some(records) = sink.records.as_deref_mut() else {
+        sink.sums.add_stored(forces);
+        return;
+    };
     let (ri, rj) = (&ctx.rods[pair.i as usize], &ctx.rods[pair.j as usize]);
-    accumulate(accumulated, pair.i as usize, forces, true);
-    accumulate(accumulated, pair.j as usize, forces, false);
     records.push(ContactRecord {
         collider1: ri.handle.collider,
         collider2: rj.handle.collider,
@@ -840,12 +879,18 @@ fn add_wall_outcome(
     age: u32,
     forces: &ContactForces,
     ctx: &StageContext,
-    accumulated: &mut [(Vector, Vector)],
-    records: &mut Vec<ContactRecord>,
+    wall_kinematics: &[Kinematics],
+    sink: &mut Sink,
 ) {
+    accumulate(sink.accumulated, pair.rod as usize, forces, true);
+    sink.sums
+        .add_rates(forces, Some(&wall_kinematics[pair.wall as usize]));
+    let Some(records) = sink.records.as_deref_mut() else {
+        sink.sums.add_stored(forces);
+        return;
+    };
     let rod = &ctx.rods[pair.rod as usize];
     let wall = &ctx.walls[pair.wall as usize];
-    accumulate(accumulated, pair.rod as usize, forces, true);
     records.push(ContactRecord {
         collider1: rod.handle.collider,
         collider2: wall.handle.collider,

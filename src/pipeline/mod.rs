@@ -683,9 +683,42 @@ impl DemPipeline {
         self.stage.list.builds()
     }
 
-    /// The contacts found by the last [`DemPipeline::apply_forces`].
+    /// The contacts found by the last [`DemPipeline::apply_forces`] (none if records are off,
+    /// see [`DemPipeline::set_contact_records`]).
     pub fn contacts(&self) -> &[ContactRecord] {
         &self.stage.records
+    }
+
+    /// Whether [`DemPipeline::apply_forces`] keeps a record of every contact for
+    /// [`DemPipeline::contacts`] (default: yes). An app that never reads them can turn them
+    /// off: the step then writes no record (some 330 B a contact, a few percent of a dense
+    /// bed's step, see the README's Performance), and nothing else changes, the forces, the
+    /// energy ledger and [`DemPipeline::energy`] to the last bit, with one exception: the
+    /// balance's stored energy then still holds the contacts of a rod removed since the last
+    /// step, as the step found them (with records, they leave with the rod). Takes effect at
+    /// the next step (until then `energy` reads what the last step kept); not kept in a
+    /// snapshot.
+    pub fn set_contact_records(&mut self, keep: bool) {
+        self.stage.skip_records = !keep;
+    }
+
+    /// The energy stored in the last step's contacts (J), from the records if that step kept
+    /// them (so without a rod removed since), else as the step summed it.
+    pub fn contact_elastic_energy(&self) -> f64 {
+        if self.stage.sums.stored {
+            self.stage.sums.elastic
+        } else {
+            self.stage
+                .records
+                .iter()
+                .map(|c| c.forces.elastic_energy)
+                .sum()
+        }
+    }
+
+    /// Whether contacts are recorded ([`DemPipeline::set_contact_records`]).
+    pub fn keeps_contact_records(&self) -> bool {
+        !self.stage.skip_records
     }
 
     /// Computes every DEM contact from the bodies' current poses and velocities and writes the
@@ -721,8 +754,7 @@ impl DemPipeline {
         };
         self.stage
             .run(ctx, skin, source, proxies, bodies, colliders, narrow_phase);
-        self.ledger
-            .record_step(&self.stage.records, self.stage.wall_kinematics(), params.dt);
+        self.ledger.record_step(&self.stage.sums, params.dt);
     }
 
     /// The energy ledger: dissipation and wall work integrated over the steps.
@@ -762,11 +794,19 @@ impl DemPipeline {
             balance.rotational += rotational;
             balance.gravitational -= gravity.dot(moment);
         }
-        for c in &self.stage.records {
-            let f = &c.forces;
-            balance.tangential_elastic += f.tangential_energy;
-            balance.rolling_elastic += f.rolling_energy;
-            balance.normal_elastic += f.elastic_energy - f.tangential_energy - f.rolling_energy;
+        if self.stage.sums.stored {
+            let sums = &self.stage.sums;
+            balance.tangential_elastic = sums.tangential_elastic;
+            balance.rolling_elastic = sums.rolling_elastic;
+            balance.normal_elastic = sums.normal_elastic;
+        } else {
+            // the records, not the sums: a rod removed since the step took its contacts along
+            for c in &self.stage.records {
+                let f = &c.forces;
+                balance.tangential_elastic += f.tangential_energy;
+                balance.rolling_elastic += f.rolling_energy;
+                balance.normal_elastic += f.elastic_energy - f.tangential_energy - f.rolling_energy;
+            }
         }
         self.ledger.fill(&mut balance, gravity);
         balance

@@ -520,9 +520,6 @@ impl RodWorld {
 
     /// Elastic energy stored in the contacts of the last step (J).
     pub fn elastic_energy(&self) -> f64 {
-        self.contacts()
-            .iter()
-            .map(|c| c.forces.elastic_energy)
-            .sum()
+        self.dem.contact_elastic_energy()
     }
 }
