@@ -242,7 +242,8 @@ impl Exchange {
 
 /// The dissipated energies and the work of walls, integrated over the steps (see the
 /// [module](self) documentation), and the energy of rods inserted and removed. Updated by
-/// each `apply_forces` from its contact records, without allocating.
+/// each `apply_forces` from its contacts' powers, summed as the forces are made (records or
+/// none), without allocating.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct EnergyLedger {
     steps: u64,

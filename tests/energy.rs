@@ -436,11 +436,16 @@ fn rubbing_heap(records: bool) -> RodWorld {
 fn without_contact_records_the_motion_and_the_books_are_the_same_to_the_last_bit() {
     let (mut kept, mut lean) = (rubbing_heap(true), rubbing_heap(false));
     assert!(kept.dem.keeps_contact_records() && !lean.dem.keeps_contact_records());
+    // the same without records on the parallel path (with the feature `parallel`: every
+    // pair from the first), whose outcomes reach the sums in a pass of their own
+    let mut parallel = rubbing_heap(false);
+    parallel.dem.set_parallel_pairs(0);
     let (mut rod_rod, mut rod_wall, mut springs) = (0usize, 0usize, 0.0f64);
     let bits = |b: &EnergyBalance| b.terms().map(|(_, x)| x.to_bits());
     for step in 0..4000 {
         kept.step();
         lean.step();
+        parallel.step();
         assert!(lean.contacts().is_empty(), "step {step}: records kept");
         for c in kept.contacts() {
             match c.other {
@@ -450,18 +455,29 @@ fn without_contact_records_the_motion_and_the_books_are_the_same_to_the_last_bit
         }
         let rods: Vec<RodHandle> = kept.dem.rods().map(|r| r.0).collect();
         for (i, rod) in rods.into_iter().enumerate() {
-            let (a, b) = (kept.rod_body(rod), lean.rod_body(rod));
-            assert_eq!(
-                (a.translation(), a.rotation(), a.linvel(), a.angvel()),
-                (b.translation(), b.rotation(), b.linvel(), b.angvel()),
-                "step {step}, rod {i}"
-            );
+            let state = |w: &RodWorld| {
+                let b = w.rod_body(rod);
+                let (x, q) = (b.translation(), b.rotation());
+                [x.x, x.y, x.z, q.x, q.y, q.z, q.w]
+                    .into_iter()
+                    .chain(b.linvel().to_array())
+                    .chain(b.angvel().to_array())
+                    .map(f64::to_bits)
+                    .collect::<Vec<u64>>()
+            };
+            assert_eq!(state(&kept), state(&lean), "step {step}, rod {i}");
+            assert_eq!(state(&kept), state(&parallel), "step {step}, rod {i}");
         }
         let balance = kept.energy();
         assert_eq!(
             bits(&balance),
             bits(&lean.energy()),
             "step {step}: the balances differ"
+        );
+        assert_eq!(
+            bits(&balance),
+            bits(&parallel.energy()),
+            "step {step}: the parallel path's balance differs"
         );
         springs = springs.max(balance.tangential_elastic.min(balance.rolling_elastic));
         assert_eq!(

@@ -1,5 +1,6 @@
 //! [`DemPipeline`]: reads rod poses from rapier's sets, finds the DEM's contacts, applies the
-//! paper's contact forces to the bodies, and records every contact. Call
+//! paper's contact forces to the bodies, and records every contact (unless told not to,
+//! [`DemPipeline::set_contact_records`]). Call
 //! [`DemPipeline::apply_forces`] before each `PhysicsPipeline::step`, and pass
 //! [`DemPipeline::hooks`] to that step.
 //!
@@ -692,12 +693,17 @@ impl DemPipeline {
     /// Whether [`DemPipeline::apply_forces`] keeps a record of every contact for
     /// [`DemPipeline::contacts`] (default: yes). An app that never reads them can turn them
     /// off: the step then writes no record (some 330 B a contact, a few percent of a dense
-    /// bed's step, see the README's Performance), and nothing else changes, the forces, the
-    /// energy ledger and [`DemPipeline::energy`] to the last bit, with one exception: the
-    /// balance's stored energy then still holds the contacts of a rod removed since the last
-    /// step, as the step found them (with records, they leave with the rod). Takes effect at
-    /// the next step (until then `energy` reads what the last step kept); not kept in a
-    /// snapshot.
+    /// bed's step, see the README's Performance). The forces, the energy ledger,
+    /// [`DemPipeline::energy`] and [`DemPipeline::contact_elastic_energy`] stay the same to
+    /// the last bit, with one exception: after [`DemPipeline::remove_rod`], until the next
+    /// step, the stored energy of the removed rod's contacts stays in them (and so in the
+    /// balance's friction and rolling terms, which count the springs' energy as not yet
+    /// dissipated); with records it leaves with the rod.
+    ///
+    /// Everything that reads the contacts sees none: a [`RodWorld`](crate::RodWorld)'s
+    /// `contacts`, the [`ImpactLog`](crate::ImpactLog), and the scene runner's guards,
+    /// recorders and measurements (which is why the runner keeps them on). Takes effect at the
+    /// next step (until then `energy` reads what the last step kept); not kept in a snapshot.
     pub fn set_contact_records(&mut self, keep: bool) {
         self.stage.skip_records = !keep;
     }
