@@ -216,8 +216,8 @@ impl ContactSums {
         }
     }
 
-    /// Adds one contact's stored energies (summed only when the contacts' records, which
-    /// hold them, are not kept).
+    /// Adds one contact's stored energies (by the stage only when the contacts' records,
+    /// which hold them, are not kept; else over the records when the balance is taken).
     pub(crate) fn add_stored(&mut self, f: &ContactForces) {
         self.tangential_elastic += f.tangential_energy;
         self.rolling_elastic += f.rolling_energy;

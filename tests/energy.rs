@@ -441,6 +441,7 @@ fn without_contact_records_the_motion_and_the_books_are_the_same_to_the_last_bit
     let mut parallel = rubbing_heap(false);
     parallel.dem.set_parallel_pairs(0);
     let (mut rod_rod, mut rod_wall, mut springs) = (0usize, 0usize, 0.0f64);
+    let mut before: Option<(f64, f64)> = None;
     let bits = |b: &EnergyBalance| b.terms().map(|(_, x)| x.to_bits());
     for step in 0..4000 {
         kept.step();
@@ -480,6 +481,24 @@ fn without_contact_records_the_motion_and_the_books_are_the_same_to_the_last_bit
             "step {step}: the parallel path's balance differs"
         );
         springs = springs.max(balance.tangential_elastic.min(balance.rolling_elastic));
+        // the ledger, which no longer reads the records, against them: the normal dashpots'
+        // energy grows by the trapezoid of the recorded dashpot powers over the step
+        let power: f64 = kept
+            .contacts()
+            .iter()
+            .map(|c| c.forces.normal_dissipation)
+            .sum();
+        if let Some((damping, last_power)) = before {
+            let (grown, expected) = (
+                balance.normal_damping - damping,
+                0.5 * kept.time_step() * (last_power + power),
+            );
+            assert!(
+                (grown - expected).abs() <= 1e-9 * expected.abs() + 1e-14 * damping,
+                "step {step}: the dashpots took {grown} J, their recorded power {expected} J"
+            );
+        }
+        before = Some((balance.normal_damping, power));
         assert_eq!(
             kept.elastic_energy().to_bits(),
             lean.elastic_energy().to_bits(),

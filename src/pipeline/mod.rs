@@ -711,15 +711,20 @@ impl DemPipeline {
     /// The energy stored in the last step's contacts (J), from the records if that step kept
     /// them (so without a rod removed since), else as the step summed it.
     pub fn contact_elastic_energy(&self) -> f64 {
+        self.stored_sums().elastic
+    }
+
+    /// The last step's stored energies: as the step summed them if it kept no records, else
+    /// summed over the records (the same sums, without a rod removed since).
+    fn stored_sums(&self) -> crate::energy::ContactSums {
         if self.stage.sums.stored {
-            self.stage.sums.elastic
-        } else {
-            self.stage
-                .records
-                .iter()
-                .map(|c| c.forces.elastic_energy)
-                .sum()
+            return self.stage.sums;
         }
+        let mut sums = crate::energy::ContactSums::default();
+        for c in &self.stage.records {
+            sums.add_stored(&c.forces);
+        }
+        sums
     }
 
     /// Whether contacts are recorded ([`DemPipeline::set_contact_records`]).
@@ -800,20 +805,10 @@ impl DemPipeline {
             balance.rotational += rotational;
             balance.gravitational -= gravity.dot(moment);
         }
-        if self.stage.sums.stored {
-            let sums = &self.stage.sums;
-            balance.tangential_elastic = sums.tangential_elastic;
-            balance.rolling_elastic = sums.rolling_elastic;
-            balance.normal_elastic = sums.normal_elastic;
-        } else {
-            // the records, not the sums: a rod removed since the step took its contacts along
-            for c in &self.stage.records {
-                let f = &c.forces;
-                balance.tangential_elastic += f.tangential_energy;
-                balance.rolling_elastic += f.rolling_energy;
-                balance.normal_elastic += f.elastic_energy - f.tangential_energy - f.rolling_energy;
-            }
-        }
+        let stored = self.stored_sums();
+        balance.tangential_elastic = stored.tangential_elastic;
+        balance.rolling_elastic = stored.rolling_elastic;
+        balance.normal_elastic = stored.normal_elastic;
         self.ledger.fill(&mut balance, gravity);
         balance
     }
