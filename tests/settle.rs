@@ -1,16 +1,32 @@
-//! A rod lying on a horizontal wall settles at the overlap its weight and the line stiffness
-//! give (eqs 3-5): δ = m g / k, with k the fitted slope of eq 4.
+//! A rod lying on a horizontal wall settles at the overlap its weight and the contact laws
+//! give: the line of eqs 3-5 (k δ, k the fitted slope of eq 4) and the two caps that touch the
+//! wall at the rod's ends (eq 9, k₉ δ^1.5 each), m g = k δ + 2 k₉ δ^1.5.
 
 mod common;
 use common::*;
-use rapier_rods::contact::stiffness::{
-    effective_modulus, line_stiffness_fit, DEFAULT_MAX_LINE_LOAD,
-};
 use rapier_rods::prelude::*;
+
+/// The overlap δ (m) at which a flat rod of mass `m` (kg) rests on the wall: the root of
+/// `k δ + 2 k₉ δ^1.5 = m g` (line stiffness `k` in N/m, cap constant `k9` in N/m^1.5), by
+/// bisection (the left side rises with δ).
+fn resting_overlap(m: f64, k: f64, k9: f64) -> f64 {
+    let weight = m * 9.81;
+    let (mut lo, mut hi) = (0.0, weight / k);
+    for _ in 0..200 {
+        let mid = 0.5 * (lo + hi);
+        if k * mid + 2.0 * k9 * mid.powf(1.5) < weight {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    0.5 * (lo + hi)
+}
 
 #[test]
 fn rod_on_floor_settles_at_weight_over_line_stiffness() {
-    for (name, mat) in [("brass", Material::BRASS), ("acrylic", Material::ACRYLIC)] {
+    // Table 1's moduli and the crate's documented densities, typed here
+    for (name, modulus, density) in [("brass", 103e9, 8530.0), ("acrylic", 3.14e9, 1190.0)] {
         let (mut w, _, _, abs) = world(0.3, 0.3);
         let id = w.dem.materials().id(name).unwrap();
         w.set_gravity(Vector::new(0.0, 0.0, -9.81)).unwrap();
@@ -24,21 +40,19 @@ fn rod_on_floor_settles_at_weight_over_line_stiffness() {
             )
             .unwrap();
         w.use_auto_time_step().unwrap();
-        // independent expectation: the brute-force slope of eq 4
-        let es = effective_modulus(mat.young_modulus, mat.poisson_ratio, 2.65e9, 0.35);
-        let (k, _) = line_stiffness_fit(L, R, es, DEFAULT_MAX_LINE_LOAD);
-        let m = RodShape {
-            radius: R,
-            length: L,
-        }
-        .mass(mat.density);
-        let expected = m * 9.81 / k;
+        // independent expectation: eq 4's slope by hand, eq 9 typed, k₉ = (4/3) √r E*
+        let compliance = compliance_on_abs(modulus);
+        let k = line_k(L, R, compliance);
+        let k9 = 4.0 / 3.0 * R.sqrt() / compliance;
+        let expected = resting_overlap(paper_rod_mass(density), k, k9);
         // several periods of the contact oscillation, damped out at e = 0.3
         w.advance(2e-3);
         let z = w.rod_body(rod).translation().z;
         let overlap = R - z;
+        // settled to 1.7e-9 (brass) and 1.3e-8 (acrylic); the line alone, m g / k, is 1.4e-4
+        // and 6.9e-5 away, so the bound sees the caps
         assert!(
-            rel(overlap, expected) < 0.01,
+            rel(overlap, expected) < 1e-6,
             "{name}: overlap {overlap:e} vs {expected:e}"
         );
         let c = &w.contacts()[0];

@@ -142,22 +142,28 @@ pub fn line_k(length: f64, r_eff: f64, inv_e_sum: f64) -> f64 {
     spd / sdd
 }
 
-/// The paper's brass rod's mass (kg): a spherocylinder of Table 1's size at brass's density.
-pub fn brass_rod_mass() -> f64 {
-    RodShape {
-        radius: R,
-        length: L,
-    }
-    .mass(Material::BRASS.density)
+/// Σ (1 - ν²)/E (1/Pa) of a rod of Young's modulus `rod_modulus` (Pa) on ABS, Table 1's
+/// values typed here: ABS 2.65 GPa, every ν 0.35 (eq 4's compliance sum; E* is its inverse).
+pub fn compliance_on_abs(rod_modulus: f64) -> f64 {
+    let one_minus_nu_sq = 1.0 - 0.35f64 * 0.35;
+    one_minus_nu_sq / rod_modulus + one_minus_nu_sq / 2.65e9
 }
 
-/// The fitted line stiffness (eq 5, N/m) of the paper's brass rod lying on ABS, from eq 4 with
-/// Table 1's moduli typed here (brass 103 GPa, ABS 2.65 GPa, ν = 0.35) and the 10 N/m fit range.
+/// The mass (kg) of the paper's rod at density `density` (kg/m³), typed here: a cylinder of
+/// length L and two hemispheres of radius r, `ρ (π r² L + 4/3 π r³)`.
+pub fn paper_rod_mass(density: f64) -> f64 {
+    let pi = std::f64::consts::PI;
+    density * (pi * R * R * L + 4.0 / 3.0 * pi * R * R * R)
+}
+
+/// The paper's brass rod's mass (kg), at brass's 8530 kg/m³ (the crate's documented density).
+pub fn brass_rod_mass() -> f64 {
+    paper_rod_mass(8530.0)
+}
+
+/// The fitted line stiffness (eq 5, N/m) of the paper's brass rod lying on ABS: eq 4's slope
+/// by hand ([`line_k`]) with Table 1's moduli typed here (brass 103 GPa, ABS 2.65 GPa,
+/// ν = 0.35) over the 10 N/m fit range.
 pub fn brass_on_abs_line_stiffness() -> f64 {
-    rapier_rods::contact::stiffness::line_stiffness(
-        L,
-        R,
-        rapier_rods::contact::stiffness::effective_modulus(103e9, 0.35, 2.65e9, 0.35),
-        10.0,
-    )
+    line_k(L, R, compliance_on_abs(103e9))
 }
