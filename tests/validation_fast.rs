@@ -12,7 +12,24 @@ mod cases;
 use cases::Ctx;
 
 /// (case, start of the row's quantity, why it fails).
-const KNOWN_FAILURES: &[(&str, &str, &str)] = &[];
+const KNOWN_FAILURES: &[(&str, &str, &str)] = &[
+    (
+        "tangential",
+        "Mindlin, 2.0275° from the normal: v_t'/v_t",
+        "the no-slip spring returns tangential energy the partially slipping contact of \
+         Kharaz's sphere takes (0.95 against 0.79)",
+    ),
+    (
+        "tangential",
+        "Mindlin, 3.9282° from the normal: v_t'/v_t",
+        "the same micro-slip range (0.92 against 0.75)",
+    ),
+    (
+        "tangential",
+        "Mindlin, 6.0025° from the normal: rebound spin",
+        "the same micro-slip range: the no-slip spring spins the sphere less (56 against 136 rad/s)",
+    ),
+];
 
 fn check(name: &str) {
     let f = cases::all()

@@ -12,6 +12,9 @@ use super::{
 /// for rods too (Pongó et al. 2021, and the works they cite), and the tolerance.
 pub const EXPONENT: (f64, f64) = (2.5, 0.3);
 
+/// The gating rows the case judges when every group of runs is there.
+const GATING_ROWS: usize = 3;
+
 /// Runs the case.
 pub fn run(ctx: &Ctx) -> CaseReport {
     let mut rep = CaseReport::new(
@@ -191,6 +194,8 @@ pub fn run(ctx: &Ctx) -> CaseReport {
             ),
         ],
     );
+    // the Beverloo exponent and the two moduli
+    rep.require_gating_rows(GATING_ROWS, "validation/bulk_hopper");
     rep
 }
 

@@ -57,6 +57,9 @@ fn group(
 
 const ASPECTS: [f64; 6] = [0.0, 0.5, 1.0, 2.0, 4.0, 8.0];
 
+/// The gating rows the case judges when every group of runs is there.
+const GATING_ROWS: usize = 8;
+
 /// Runs the case.
 pub fn run(ctx: &Ctx) -> CaseReport {
     let mut rep = CaseReport::new(
@@ -260,5 +263,7 @@ pub fn run(ctx: &Ctx) -> CaseReport {
         ("Random packing of poured spherocylinders", "L/D", "volume fraction φ"),
         &lines,
     );
+    // six frictionless fractions, the random contact equation at L/D = 8, friction at L/D = 2 and the two moduli
+    rep.require_gating_rows(GATING_ROWS, "validation/bulk_packing/results.csv");
     rep
 }

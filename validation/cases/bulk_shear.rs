@@ -88,6 +88,9 @@ fn frame_block_error(id: &str, start: f64) -> Option<f64> {
     Some(block_standard_error(&means))
 }
 
+/// The gating rows the case judges when every group of runs is there.
+const GATING_ROWS: usize = 9;
+
 /// Runs the case.
 pub fn run(ctx: &Ctx) -> CaseReport {
     let mut rep = CaseReport::new(
@@ -248,5 +251,7 @@ pub fn run(ctx: &Ctx) -> CaseReport {
             ],
         );
     }
+    // the alignment rows and the two moduli
+    rep.require_gating_rows(GATING_ROWS, "validation/bulk_shear/results.csv");
     rep
 }

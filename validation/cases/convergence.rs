@@ -39,6 +39,9 @@ fn run_scene(
     Ok((out, dt))
 }
 
+/// The least observed order of convergence that passes (first order less a margin).
+const MIN_ORDER: f64 = 0.8;
+
 /// Runs the case.
 pub fn run(ctx: &Ctx) -> CaseReport {
     let mut rep = CaseReport::new(
@@ -90,19 +93,23 @@ pub fn run(ctx: &Ctx) -> CaseReport {
         ),
         m1,
     ));
+    rep.push(Row::report(
+        "max over free rods and time of |x(Δt/2) - x(Δt/4)| (m)",
+        m2,
+    ));
+    // Rapier's symplectic Euler is first order: halving the step halves the difference
+    // (order 1). Two step pairs give the order only roughly, the more so with contacts that
+    // begin and end inside a step, so the bound is 0.8, not 1; any convergence at all (the
+    // second difference merely smaller) would be order > 0.
     rep.push(
         Row::new(
-            "max over free rods and time of |x(Δt/2) - x(Δt/4)| (m)",
-            m2,
-            m1,
-            Check::Below,
+            "observed order log2(first / second difference)",
+            (m1 / m2).log2(),
+            MIN_ORDER,
+            Check::AtLeast,
         )
-        .src("convergence: the second difference smaller than the first"),
+        .src("symplectic Euler is of order 1 (Hairer, Lubich & Wanner, Geometric Numerical Integration, 2006); 0.2 below it for two step pairs"),
     );
-    rep.push(Row::report(
-        "observed order log2(first / second difference)",
-        (m1 / m2).log2(),
-    ));
     let x_end = runs[2].0.last().cloned().unwrap_or_default();
     rep.notes.push(format!(
         "Scene `scenes/chute_acrylic_a.json` (four free acrylic rods, two fixed, 30° ABS chute), \

@@ -82,9 +82,19 @@ fn rod_b(u: f64, theta: f64, delta: f64) -> Option<RodAxis> {
 
 /// The crate's normal force (N) at configuration (u, θ, δ), 0 where B cannot touch.
 fn force(c: &PairConstants, junctions: Junctions, u: f64, theta: f64, delta: f64) -> f64 {
-    let Some(b) = rod_b(u, theta, delta) else {
-        return 0.0;
-    };
+    touching_force(c, junctions, u, theta, delta).unwrap_or(0.0)
+}
+
+/// The crate's normal force (N) at configuration (u, θ, δ) where B overlaps A by δ (0 if
+/// the crate finds no contact or no force there: a lost contact); `None` where B cannot touch.
+fn touching_force(
+    c: &PairConstants,
+    junctions: Junctions,
+    u: f64,
+    theta: f64,
+    delta: f64,
+) -> Option<f64> {
+    let b = rod_b(u, theta, delta)?;
     let a = RodAxis {
         center: Vector::ZERO,
         axis: Vector::X,
@@ -98,7 +108,7 @@ fn force(c: &PairConstants, junctions: Junctions, u: f64, theta: f64, delta: f64
         junctions,
         line_fit_half_width(0.5 * R, c.e_star, law),
     ) else {
-        return 0.0;
+        return Some(0.0);
     };
     let body = |p: Vector| Kinematics {
         inv_mass: 1.0,
@@ -118,7 +128,7 @@ fn force(c: &PairConstants, junctions: Junctions, u: f64, theta: f64, delta: f64
         None,
         &mut ContactState::default(),
     )
-    .map_or(0.0, |f| f.normal_force)
+    .map_or(Some(0.0), |f| Some(f.normal_force))
 }
 
 /// Largest ratio of neighbouring positive values of `f` over [lo, hi], from `n` samples
@@ -191,6 +201,12 @@ fn paper_junction_ratio(thetas: &[f64]) -> f64 {
 /// x, its centre at x = u, lowered until its deepest point is `delta` into the box; 0 if it
 /// cannot touch. Summed over every face, edge and vertex of the box, as the pipeline does.
 fn wall_force(c: &PairConstants, u: f64, phi: f64, delta: f64) -> f64 {
+    touching_wall_force(c, u, phi, delta).unwrap_or(0.0)
+}
+
+/// [`wall_force`] where the rod is `delta` into the box (0 there if the crate gives no
+/// force: a lost contact); `None` where it cannot touch.
+fn touching_wall_force(c: &PairConstants, u: f64, phi: f64, delta: f64) -> Option<f64> {
     let half = (phi.cos() * H).abs();
     let x_min = u - half;
     let reach = R - delta;
@@ -199,7 +215,7 @@ fn wall_force(c: &PairConstants, u: f64, phi: f64, delta: f64) -> f64 {
     } else if x_min < reach {
         (reach * reach - x_min * x_min).sqrt()
     } else {
-        return 0.0;
+        return None;
     };
     let rod = RodAxis {
         center: Vector::new(u, 0.0, z),
@@ -240,7 +256,7 @@ fn wall_force(c: &PairConstants, u: f64, phi: f64, delta: f64) -> f64 {
             total += f.normal * f.normal_force;
         }
     }
-    total.length()
+    Some(total.length())
 }
 
 /// Rows of a rod sliding off a box's edge at several angles to it.
@@ -266,6 +282,8 @@ fn wall_rows(rep: &mut CaseReport, ctx: &Ctx, table: &mut String) {
             .0 * delta
                 + 2.0 * theory::eq9_k(R, m, wall) * delta.powf(1.5);
             let (mut worst, mut largest) = ((1.0f64, 0.0f64, 0.0f64), 0.0f64);
+            // grid points where the rod is δ into the box and the crate gives no force
+            let (mut lost, mut overlapping) = (0usize, 0usize);
             for &phi in &phis {
                 let phi = phi.to_radians();
                 let f = |u: f64| wall_force(&c, u, phi, delta);
@@ -275,10 +293,26 @@ fn wall_rows(rep: &mut CaseReport, ctx: &Ctx, table: &mut String) {
                     worst = (ratio, at, phi);
                 }
                 for i in 0..=300 {
-                    largest = largest.max(f(lo + (hi - lo) * i as f64 / 300.0));
+                    let u = lo + (hi - lo) * i as f64 / 300.0;
+                    if let Some(f) = touching_wall_force(&c, u, phi, delta) {
+                        overlapping += 1;
+                        lost += usize::from(f <= 0.0);
+                        largest = largest.max(f);
+                    }
                 }
             }
             let label = format!("{name} rod over an ABS box edge, δ = {delta:e} m");
+            rep.push(
+                Row::new(
+                    format!(
+                        "{label}: configurations of the offset grid with the rod in the box and no force (of {overlapping})"
+                    ),
+                    lost as f64,
+                    0.0,
+                    Check::AtMost,
+                )
+                .src("a body that overlaps a wall is pushed out"),
+            );
             rep.push(
                 Row::new(
                     format!("{label}: largest neighbour ratio along the offset"),
@@ -361,6 +395,9 @@ pub fn run(ctx: &Ctx) -> CaseReport {
             for junctions in [Junctions::Blended, Junctions::Paper] {
                 let mut worst_u = (1.0f64, 0.0, 0.0);
                 let mut largest = 0.0f64;
+                // grid points where B overlaps A by δ and yet the crate gives no force: the
+                // worst jump of all (to zero), which the neighbour ratios below skip
+                let (mut lost, mut overlapping) = (0usize, 0usize);
                 for &theta in &thetas {
                     let f = |u: f64| force(&c, junctions, u, theta, delta);
                     let (ratio, at) = worst_ratio(&f, 0.0, u_max, n_u, 1e-8);
@@ -368,7 +405,12 @@ pub fn run(ctx: &Ctx) -> CaseReport {
                         worst_u = (ratio, at, theta);
                     }
                     for i in 0..=n_u {
-                        largest = largest.max(f(u_max * i as f64 / n_u as f64));
+                        let u = u_max * i as f64 / n_u as f64;
+                        if let Some(f) = touching_force(&c, junctions, u, theta, delta) {
+                            overlapping += 1;
+                            lost += usize::from(f <= 0.0);
+                            largest = largest.max(f);
+                        }
                     }
                 }
                 // along θ, at offsets of full overlap, partial overlap, near and at end
@@ -388,6 +430,17 @@ pub fn run(ctx: &Ctx) -> CaseReport {
                     }
                 }
                 let label = format!("{name}, δ = {delta:e} m, {junctions:?}");
+                rep.push(
+                    Row::new(
+                        format!(
+                            "{label}: configurations of the u grid with B overlapping A and no force (of {overlapping})"
+                        ),
+                        lost as f64,
+                        0.0,
+                        Check::AtMost,
+                    )
+                    .src("two bodies that overlap push each other apart"),
+                );
                 match junctions {
                     Junctions::Blended => {
                         for (dir, ratio) in [("u", worst_u.0), ("θ", worst_t.0)] {

@@ -228,6 +228,18 @@ impl CaseReport {
             .collect()
     }
 
+    /// Records an error unless the case judged at least `expected` gating rows: for the cases
+    /// that judge committed results, whose rows are built only from the groups a file holds,
+    /// so that a truncated or regenerated file cannot pass by judging less.
+    pub fn require_gating_rows(&mut self, expected: usize, source: &str) {
+        let judged = self.counts().1;
+        if judged < expected {
+            self.errors.push(format!(
+                "{source}: {judged} gating rows judged, the case judges {expected} (a group of runs is missing)"
+            ));
+        }
+    }
+
     /// Counts (gating rows passed, gating rows judged).
     pub fn counts(&self) -> (usize, usize) {
         let judged: Vec<_> = self

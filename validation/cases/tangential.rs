@@ -119,30 +119,28 @@ pub fn run(ctx: &Ctx) -> CaseReport {
     // the measurements there (0.95 against 0.79 at 2°), which the model itself predicts (the
     // independent integration below): Kharaz's sphere also slips partially (the
     // Mindlin-Deresiewicz micro-slip annulus), which takes energy a no-slip spring does not.
-    // Below 9° the points are reported against the measurements and checked against that
-    // integration; from 9° they are judged against the measurements.
-    let sticking = 9.0;
+    // Every point is judged against the measurements; those the no-slip spring misses in that
+    // micro-slip range (below `micro_slip` degrees) fail, and are listed as findings about the
+    // model in `tests/validation_fast.rs`'s KNOWN_FAILURES. Below that angle v_t'/v_t is also
+    // checked against the integration of the same no-slip model.
+    let micro_slip = 9.0;
     for (q, deg, measured) in &points {
         let mindlin = quantity(q, *deg, kharaz_impact(*deg, TangentialModel::Mindlin));
         let coulomb = quantity(q, *deg, kharaz_impact(*deg, TangentialModel::Coulomb));
-        let name = format!("Mindlin, {}° from the normal: {}", num(*deg), label(q));
-        rep.push(if *deg >= sticking {
-            Row::new(name, mindlin, *measured, tolerance(q))
-                .src("Kharaz, Gorham & Salman 2001 (measured)")
-        } else {
-            Row::report(
-                format!(
-                    "{name} (measured {}; micro-slip range, reported)",
-                    num(*measured)
-                ),
+        rep.push(
+            Row::new(
+                format!("Mindlin, {}° from the normal: {}", num(*deg), label(q)),
                 mindlin,
+                *measured,
+                tolerance(q),
             )
-        });
+            .src("Kharaz, Gorham & Salman 2001 (measured)"),
+        );
         rep.push(Row::report(
             format!("Coulomb (eq 7), {}°: {}", num(*deg), label(q)),
             coulomb,
         ));
-        if q == "et" && *deg < sticking {
+        if q == "et" && *deg < micro_slip {
             let (m, es, gs) = kharaz_constants();
             let model =
                 theory::hertz_mindlin_tangential_restitution(0.0025, m, es, gs, 0.092, 3.9, *deg);
