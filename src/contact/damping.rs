@@ -227,6 +227,27 @@ mod tests {
         assert!((rebound_ratio_hertz(0.0, ContactEnd::NonTensile) - 1.0).abs() < 1e-6);
     }
 
+    /// Weak damping, against first-order perturbation theory (independent of the bisection and
+    /// of the RK4 integration): an impact loses the dashpot's work over the undamped impact,
+    /// `ΔE = α ∮ x^¼ |ẋ| dx` with `ẋ² = 1 - 0.8 x^2.5`, which the substitution `u = 0.8 x^2.5`
+    /// turns into `2α · 0.4 √1.25 · B(½, 3/2) = α π/√5`; and `e² = 1 - 2ΔE`, so
+    /// `(1 - e)/α → π/√5` as `e → 1`, at both ends (the Hertz dashpot vanishes with the
+    /// overlap, so the clamp matters only at second order). The calibrated α approaches the
+    /// slope within `(1 - e)/2` (the second-order term); the bound is `1 - e`.
+    #[test]
+    fn weak_hertz_damping_matches_the_perturbation_slope() {
+        let slope = PI / 5f64.sqrt();
+        for end in [ContactEnd::Tensile, ContactEnd::NonTensile] {
+            for e in [0.999, 0.9999] {
+                let measured = (1.0 - e) / hertz_damping_alpha(e, end);
+                assert!(
+                    (measured / slope - 1.0).abs() < 1.0 - e,
+                    "{end:?}, e = {e}: (1 - e)/α = {measured}, π/√5 = {slope}"
+                );
+            }
+        }
+    }
+
     /// Clamping the printed eq 6 raises the rebound: the reason for the calibration.
     #[test]
     fn clamped_eq6_overshoots() {
