@@ -14,8 +14,7 @@ fn base() -> Value {
 }
 
 fn folder(name: &str) -> PathBuf {
-    let dir = std::path::Path::new(env!("CARGO_TARGET_TMPDIR"))
-        .join(format!("rapier-rods-guards-{name}"));
+    let dir = folder_of(name);
     let _ = std::fs::remove_dir_all(&dir);
     let _ = std::fs::remove_file(dir.with_extension("json"));
     dir
@@ -161,6 +160,31 @@ fn scenes_that_would_never_end_are_refused_at_once() {
         &[],
         &["guards.overlap_warning", "must not exceed"],
     );
+}
+
+#[test]
+fn options_that_cannot_run_are_refused_before_any_file() {
+    for (name, args, needles) in [
+        (
+            "steps-0",
+            &["--steps", "0"][..],
+            &["--steps = 0", "at least 1"][..],
+        ),
+        (
+            // a checkpoint synced to disk at every step of 9.8e-8 s
+            "checkpoint-tiny",
+            &["--checkpoint-every", "1e-300"],
+            &["--checkpoint-every = 1e-300", "at least the time step"],
+        ),
+    ] {
+        refused(name, base(), args, needles);
+        assert!(!folder_of(name).exists(), "{name}: a folder was made");
+    }
+}
+
+/// The output folder `run` gives the run `name` (without clearing it, unlike [`folder`]).
+fn folder_of(name: &str) -> PathBuf {
+    std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join(format!("rapier-rods-guards-{name}"))
 }
 
 #[test]

@@ -247,6 +247,40 @@ fn sigterm_stops_with_143_and_an_interrupted_summary() {
     assert!(leftovers.is_empty(), "{leftovers:?}");
 }
 
+/// A run stopped before its second sample has one energy row and nothing to plot: it still
+/// stops cleanly (143, an interrupted summary that names the plot it left out), and the run
+/// resumed from it draws the plot.
+#[test]
+fn an_interrupt_before_the_second_sample_stops_cleanly_too() {
+    let (dir, scene_dir) = (fresh("one-sample"), fresh("one-sample-scene"));
+    std::fs::create_dir_all(&scene_dir).unwrap();
+    let text = std::fs::read_to_string(path_of("scenes/chute_brass_a.json")).unwrap();
+    let mut scene: serde_json::Value = serde_json::from_str(&text).unwrap();
+    scene["output"]["sample_interval"] = serde_json::json!(0.2);
+    let scene_path = scene_dir.join("one_sample.json");
+    std::fs::write(&scene_path, scene.to_string()).unwrap();
+    let out = interrupted(&s(&scene_path), &dir, "TERM");
+    assert_eq!(
+        out.status.code(),
+        Some(143),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(summary["status"], "interrupted");
+    let warnings = summary["warnings"].as_array().unwrap();
+    assert!(
+        warnings
+            .iter()
+            .any(|w| w.as_str().unwrap().starts_with("energy.png not drawn")),
+        "{warnings:?}"
+    );
+    assert!(!dir.join("energy.png").exists());
+    ok(&["resume", &s(&dir.join("checkpoint.json")), "--quiet"]);
+    assert!(dir.join("energy.png").is_file());
+}
+
 #[test]
 fn a_folder_holding_a_run_is_refused_unless_forced() {
     let scene = path_of("scenes/chute_brass_a.json");

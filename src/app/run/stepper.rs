@@ -58,9 +58,15 @@ pub(super) struct Run {
 }
 
 fn option_error(option: &'static str, value: f64, reason: &str) -> RunError {
+    // as typed for ordinary values, in exponent form for the very small and the very large
+    let value = if value != 0.0 && !(1e-4..1e9).contains(&value.abs()) {
+        format!("{value:e}")
+    } else {
+        value.to_string()
+    };
     RunError::Option {
         option,
-        value: value.to_string(),
+        value,
         reason: reason.to_string(),
     }
 }
@@ -108,6 +114,9 @@ impl Run {
         let duration = options.duration.unwrap_or(scene.duration);
         positive("duration", Some(duration), "seconds")?;
         positive("--checkpoint-every", options.checkpoint_every, "seconds")?;
+        if options.steps == Some(0) {
+            return Err(option_error("--steps", 0.0, "must be at least 1"));
+        }
         if options.checkpoint_every.is_some() {
             if options.out_dir.is_none() {
                 return Err(option_error(
@@ -138,6 +147,15 @@ impl Run {
             world.use_stock_contacts();
         }
         let dt = world.time_step();
+        if let Some(every) = options.checkpoint_every.filter(|&t| t < dt) {
+            // a checkpoint is written and synced to disk each time: one every step would
+            // make the run crawl, for no state that is not in the next one
+            return Err(option_error(
+                "--checkpoint-every",
+                every,
+                &format!("must be at least the time step {dt:.3e} s"),
+            ));
+        }
         let mut total_steps = step_count(duration, dt, spec.max_steps)?;
         if let Some(n) = options.steps {
             total_steps = total_steps.min(n);
@@ -521,7 +539,8 @@ impl Run {
         s.energy_growth = g.energy_growth;
         s.checkpoint = self.checkpoint.clone();
         s.guards = self.guards.spec;
-        s.warnings = self.scene_warnings.clone();
+        // the scene's warnings first, then those the recorders added as they closed
+        s.warnings.splice(0..0, self.scene_warnings.iter().cloned());
         s.guard_warnings = g.warnings.clone();
         if let Some(dir) = &self.dir {
             let json = serde_json::to_string_pretty(&result.summary).expect("summary serialises");

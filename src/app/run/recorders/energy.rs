@@ -121,12 +121,20 @@ impl Recorder for EnergyFile {
         }
     }
 
-    fn finish(&mut self, _frame: &Frame, _result: &mut RunResult) -> Result<(), RunError> {
+    fn finish(&mut self, _frame: &Frame, result: &mut RunResult) -> Result<(), RunError> {
         self.flush()?;
         if let Some(dir) = &self.dir {
             let rows = read_rows(&dir.join(CSV))?;
-            if !rows.is_empty() {
+            // a run stopped before its second sample (an interrupt, a one-step run) has no
+            // change to draw: the table keeps its row, the plot is left out, and the summary
+            // says so
+            if rows.len() >= 2 {
                 plot_energy_balance(&dir.join(PLOT), &rows)?;
+            } else {
+                result.summary.warnings.push(format!(
+                    "{PLOT} not drawn: {CSV} has {} row (a plot needs two samples)",
+                    rows.len()
+                ));
             }
         }
         Ok(())
