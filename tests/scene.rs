@@ -227,6 +227,30 @@ fn unknown_and_duplicate_pair_keys() {
     );
 }
 
+/// JSON allows a key twice; a map would keep the last one silently (the rods named brass
+/// would be acrylic), so a name given twice is refused with its place in the file.
+#[test]
+fn a_material_or_pair_given_twice_is_refused() {
+    let twice = BASE.replace(
+        "\"brass\": \"brass\"",
+        "\"brass\": \"brass\", \"brass\": \"acrylic\"",
+    );
+    let pairs = BASE.replace(
+        "\"brass-abs\": { \"friction\": 0.25, \"restitution\": 0.5 }",
+        "\"brass-abs\": { \"friction\": 0.25, \"restitution\": 0.5 }, \
+         \"brass-abs\": { \"friction\": 0.9, \"restitution\": 0.2 }",
+    );
+    for (text, needles) in [
+        (twice, ["materials", "\"brass\" is given twice", "line 3"]),
+        (pairs, ["pairs", "\"brass-abs\" is given twice", "line "]),
+    ] {
+        assert_ne!(text, BASE, "the replacement found its text");
+        let e = Scene::from_json(&text).unwrap_err();
+        assert!(matches!(e, SceneError::Json { .. }), "{e}");
+        assert_contains(&e.to_string(), &needles);
+    }
+}
+
 #[test]
 fn poisson_ratio_out_of_range() {
     let mut s = base();

@@ -164,6 +164,34 @@ impl SceneError {
     }
 }
 
+/// A map from names, refusing a name given twice: JSON allows it, and a map would keep the
+/// last silently (`"brass": "brass", ..., "brass": "acrylic"` would run acrylic rods).
+fn unique_keys<'de, D, V>(d: D) -> Result<BTreeMap<String, V>, D::Error>
+where
+    D: Deserializer<'de>,
+    V: Deserialize<'de>,
+{
+    struct UniqueKeys<V>(std::marker::PhantomData<V>);
+    impl<'de, V: Deserialize<'de>> Visitor<'de> for UniqueKeys<V> {
+        type Value = BTreeMap<String, V>;
+        fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
+            f.write_str("a map from names")
+        }
+        fn visit_map<A: MapAccess<'de>>(self, mut map: A) -> Result<Self::Value, A::Error> {
+            let mut out = BTreeMap::new();
+            while let Some(key) = map.next_key::<String>()? {
+                if out.contains_key(&key) {
+                    return Err(de::Error::custom(format!("\"{key}\" is given twice")));
+                }
+                let value = map.next_value()?;
+                out.insert(key, value);
+            }
+            Ok(out)
+        }
+    }
+    d.deserialize_map(UniqueKeys(std::marker::PhantomData))
+}
+
 /// A whole simulation set-up. See the [module documentation](self) for an example file.
 #[derive(Serialize, Deserialize, Clone, Debug, PartialEq)]
 #[serde(deny_unknown_fields)]
@@ -173,12 +201,13 @@ pub struct Scene {
     pub name: Option<String>,
     /// The materials by name: a Table 1 preset name (`"acrylic"`, `"brass"`, `"abs"`) or
     /// explicit constants. Names must not be empty or contain `-` (pair keys join two names
-    /// with `-`).
+    /// with `-`), each once.
+    #[serde(deserialize_with = "unique_keys")]
     pub materials: BTreeMap<String, MaterialSpec>,
     /// Friction and restitution by pair of materials: the key `"default"` for every pair not
     /// listed, or `"a-b"` (two material names joined by `-`, in either order). Pairs not given
-    /// and no `"default"`: [`PairProperties::default`] (μ = 0.3, e = 0.6).
-    #[serde(default)]
+    /// and no `"default"`: [`PairProperties::default`] (μ = 0.3, e = 0.6). Each key once.
+    #[serde(default, deserialize_with = "unique_keys")]
     pub pairs: BTreeMap<String, PairSpec>,
     /// Gravity (m/s²). Absent: `9.81 (sin a, 0, -cos a)` for a chute inclined by `a`, or
     /// `(0, 0, -9.81)` without a chute.
