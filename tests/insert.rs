@@ -245,6 +245,38 @@ fn bad_specs_are_named() {
              "rods": { "radius": 1e-3, "length": 0, "material": "brass" } }"#,
     );
     assert!(bad.unwrap_err().to_string().contains("colour"));
+    // amounts that place nothing, or that could only hang or exhaust the memory
+    let sized = |count: &str, attempts: &str| {
+        err(&format!(
+            r#"{{ "region": {{ "box": {{ "min": [0, 0, 0], "max": [1, 1, 1] }} }}, "count": {count},
+                 "max_attempts": {attempts}, "rods": {{ "radius": 1e-3, "length": 0, "material": "brass" }} }}"#
+        ))
+    };
+    let e = sized("0", "10");
+    assert!(
+        e.starts_with("insert[0].count = 0") && e.contains("at least 1"),
+        "{e}"
+    );
+    let e = sized("20000000", "10");
+    assert!(
+        e.starts_with("insert[0].count = 20000000") && e.contains("at most 10000000"),
+        "{e}"
+    );
+    let e = sized("10", "1000000000000");
+    assert!(
+        e.starts_with("insert[0].max_attempts = 1000000000000") && e.contains("1 to 1000000"),
+        "{e}"
+    );
+    let pour: PourSpec = serde_json::from_str(
+        r#"{ "region": { "box": { "min": [0, 0, 0], "max": [1, 1, 1] } }, "rate": 1e11, "end": 0.001,
+             "rods": { "radius": 1e-3, "length": 0, "material": "brass" } }"#,
+    )
+    .unwrap();
+    let e = pour.resolve(&m, "pour[0]").unwrap_err().to_string();
+    assert!(
+        e.starts_with("pour[0].rate = 100000000000") && e.contains("pours 100000000 rods"),
+        "{e}"
+    );
 }
 
 #[test]
@@ -355,6 +387,35 @@ fn pour_due_times_follow_the_rate() {
     assert_eq!(world.dem.rod_count(), 50);
 }
 
+/// The rods due by a time, against their definition: every k of the pour whose due time
+/// `start + k / rate` is at or before it, counted one by one; at rates and starts that do not
+/// divide evenly, and at times on, just before and just after the due times.
+#[test]
+fn rods_due_by_a_time_are_those_whose_due_time_has_come() {
+    for (rate, start, end) in [(100.0, 0.0, 0.5), (1.0 / 3.0, -2.0, 40.0), (7.3, 0.1, 3.0)] {
+        let spec: PourSpec = serde_json::from_value(serde_json::json!({
+            "region": { "box": { "min": [0, 0, 0], "max": [0.1, 0.1, 0.1] } },
+            "rate": rate, "start": start, "end": end,
+            "rods": { "radius": 1e-3, "length": 0, "material": "brass" } }))
+        .unwrap();
+        let world = RodWorld::new(MaterialSet::paper());
+        let pour = spec.resolve(world.dem.materials(), "pour").unwrap();
+        let counted = |t: f64| (0..pour.total()).filter(|&k| pour.due_time(k) <= t).count() as u64;
+        let mut times = vec![start - 1.0, end + 1.0];
+        for k in 0..pour.total() {
+            let t = pour.due_time(k);
+            times.extend([t, t.next_down(), t.next_up()]);
+        }
+        for t in times {
+            assert_eq!(
+                pour.due_by(t),
+                counted(t),
+                "rate {rate}, start {start}, t = {t}"
+            );
+        }
+    }
+}
+
 /// Rods inserted into a conical hopper's mesh keep clear of its triangles: after one force
 /// evaluation the DEM's own rod-wall geometry (independent of the parry distance the
 /// insertion uses) finds no wall contact, while a looser clearance test of the same rods,
@@ -402,4 +463,47 @@ fn insertion_keeps_clear_of_a_mesh_wall() {
     let touching = wall_contacts(&mut world);
     println!("after pushing out: {touching} wall contacts");
     assert!(touching > 10, "{touching}");
+}
+
+/// A pour that falls behind says so when the run ends: 1000 rods due within 1 ms into a box
+/// that holds a few dozen (they fall 0.5 mm in that time) leave a warning with the count; the
+/// same pour at a rate its box can take leaves none.
+#[test]
+fn a_pour_that_finds_no_room_says_so_at_the_end() {
+    use rapier_rods::app::run::{run_scene, RunOptions};
+    use rapier_rods::app::scene::Scene;
+    let scene = |rate: f64| {
+        Scene::from_json(&format!(
+            r#"{{ "materials": {{ "brass": "brass", "abs": "abs" }},
+                 "walls": [ {{ "point": [0, 0, 0], "normal": [0, 0, 1], "material": "abs" }} ],
+                 "pour": [ {{ "region": {{ "box": {{ "min": [0, 0, 0.002], "max": [0.006, 0.006, 0.006] }} }},
+                             "rate": {rate}, "end": 0.001,
+                             "rods": {{ "radius": 1e-3, "length": 0, "material": "brass" }} }} ],
+                 "young_modulus_scale": 0.001, "time_step": "auto", "duration": 0.0015 }}"#
+        ))
+        .unwrap()
+    };
+    let options = RunOptions {
+        progress: false,
+        handle_signals: false,
+        ..RunOptions::default()
+    };
+    let short = run_scene(&scene(1e6), &options).unwrap();
+    let said: Vec<_> = short
+        .summary
+        .warnings
+        .iter()
+        .filter(|w| w.starts_with("pour[0]: ") && w.contains(" of its 1000 rods poured"))
+        .collect();
+    assert_eq!(said.len(), 1, "{:?}", short.summary.warnings);
+    let whole = run_scene(&scene(4000.0), &options).unwrap();
+    assert!(
+        whole
+            .summary
+            .warnings
+            .iter()
+            .all(|w| !w.contains("rods poured")),
+        "{:?}",
+        whole.summary.warnings
+    );
 }

@@ -48,6 +48,15 @@ use rand_chacha::ChaCha8Rng;
 /// Default for `max_attempts`: failed placements of one rod before giving up.
 pub const DEFAULT_MAX_ATTEMPTS: u64 = 10_000;
 
+/// The most `max_attempts` a scene may give: a rod that finds no place costs that many
+/// attempts (about a microsecond each) before the insertion stops, or, in a pour, at every
+/// step it waits; above a million a region with no room looks like a hang.
+pub const MAX_ATTEMPTS_LIMIT: u64 = 1_000_000;
+
+/// The most rods one insertion or pour may place: each rod holds some 2 kB of rapier and DEM
+/// state, so ten million is about the memory of a large workstation.
+pub const MAX_RODS_PER_INSERTION: u64 = 10_000_000;
+
 /// An insertion, as written in scene files: exactly one of `count` and `volume_fraction`.
 /// Defaults: `seed` 0, `clearance` 0, `max_attempts` [`DEFAULT_MAX_ATTEMPTS`], `avoid` none,
 /// `avoid_walls` true.
@@ -173,6 +182,20 @@ impl InsertSpec {
     /// The checked insertion; field names start with `what` (e.g. `insert[0]`).
     pub fn resolve(&self, materials: &MaterialSet, what: &str) -> Result<Insertion, DemError> {
         let amount = match (self.count, self.volume_fraction) {
+            (Some(0), None) => {
+                return Err(DemError::invalid(
+                    format!("{what}.count"),
+                    0,
+                    "must be at least 1",
+                ))
+            }
+            (Some(n), None) if n as u64 > MAX_RODS_PER_INSERTION => {
+                return Err(DemError::invalid(
+                    format!("{what}.count"),
+                    n,
+                    &format!("must be at most {MAX_RODS_PER_INSERTION}"),
+                ))
+            }
             (Some(n), None) => Amount::Count(n),
             (None, Some(f)) if f > 0.0 && f < 1.0 => Amount::VolumeFraction(f),
             (None, Some(f)) => {
@@ -219,11 +242,11 @@ pub(crate) fn check_common(
             "must be a length >= 0 in metres",
         ));
     }
-    if max_attempts == 0 {
+    if !(1..=MAX_ATTEMPTS_LIMIT).contains(&max_attempts) {
         return Err(DemError::invalid(
             format!("{what}.max_attempts"),
-            0,
-            "must be at least 1",
+            max_attempts,
+            &format!("must be from 1 to {MAX_ATTEMPTS_LIMIT}"),
         ));
     }
     Ok((region, clearance, max_attempts))

@@ -133,6 +133,18 @@ impl PourSpec {
         while due_time(self.start, self.rate, count) < self.end {
             count += 1;
         }
+        if count > super::MAX_RODS_PER_INSERTION {
+            return Err(DemError::invalid(
+                format!("{what}.rate"),
+                self.rate,
+                &format!(
+                    "pours {count} rods from {} s to {} s: at most {} a pour",
+                    self.start,
+                    self.end,
+                    super::MAX_RODS_PER_INSERTION
+                ),
+            ));
+        }
         Ok(Pourer {
             region,
             rate: self.rate,
@@ -185,13 +197,24 @@ impl Pourer {
         due_time(self.start, self.rate, k)
     }
 
-    /// Rods due by `time` (s), inserted or not.
+    /// Rods due by `time` (s), inserted or not: the first k from the rods poured on whose due
+    /// time is after `time`. In O(1), not a walk over the rods due (a pour that falls behind
+    /// has many): the estimate `(time - start) rate` is set right by the due times themselves,
+    /// which never decrease with k.
     pub fn due_by(&self, time: f64) -> u64 {
-        let mut n = self.next;
+        let estimate = ((time - self.start) * self.rate).floor() + 1.0;
+        let mut n = if estimate > 0.0 {
+            (estimate as u64).min(self.count)
+        } else {
+            0
+        };
+        while n > 0 && self.due_time(n - 1) > time {
+            n -= 1;
+        }
         while n < self.count && self.due_time(n) <= time {
             n += 1;
         }
-        n
+        n.max(self.next)
     }
 
     /// Continues a pour that had inserted `poured` rods (see [`Pourer::poured`]): all a

@@ -82,9 +82,21 @@ impl Recorder for BulkFiles {
         Ok(serde_json::Value::Null)
     }
 
-    fn finish(&mut self, frame: &Frame, _result: &mut RunResult) -> Result<(), RunError> {
+    fn finish(&mut self, frame: &Frame, result: &mut RunResult) -> Result<(), RunError> {
+        let bulk = self.bulk.borrow();
+        // a pour whose every rod was due by the end but that found no room for some: said,
+        // not only counted in bulk_summary.json
+        for (name, pour) in bulk.pours() {
+            let (poured, total) = (pour.poured(), pour.total());
+            if poured < total && pour.due_time(total - 1) <= frame.time {
+                result.summary.warnings.push(format!(
+                    "{name}: {poured} of its {total} rods poured; the others found no room \
+                     in its region (a lower rate, a larger region or more time lets them in)"
+                ));
+            }
+        }
         if let Some(dir) = &self.dir {
-            self.bulk.borrow().finish(dir, frame.world)?;
+            bulk.finish(dir, frame.world)?;
         }
         Ok(())
     }
