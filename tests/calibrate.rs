@@ -212,6 +212,28 @@ fn bad_calibration_files_are_named() {
         !o.status.success() && err.contains("no column \"x\""),
         "{err}"
     );
+    // a design that could only exhaust the memory
+    std::fs::write(&measured, "time,rod,x\n0,0,0.02\n0.1,0,0.03\n").unwrap();
+    let mut file: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&cal).unwrap()).unwrap();
+    file["fit"]["initial_points"] = serde_json::json!(10_000_000_000i64);
+    std::fs::write(&cal, file.to_string()).unwrap();
+    let o = Command::new(exe())
+        .args([
+            "calibrate",
+            cal.to_str().unwrap(),
+            "--out",
+            dir.join("o").to_str().unwrap(),
+        ])
+        .output()
+        .unwrap();
+    let err = text(&o.stderr);
+    assert!(
+        o.status.code() == Some(1)
+            && err.contains("fit.initial_points = 10000000000")
+            && err.contains("from 1 to 100000"),
+        "{err}"
+    );
     assert!(!dir.join("o").exists(), "nothing runs for a bad file");
     let _ = std::fs::remove_dir_all(&dir);
 }

@@ -233,3 +233,41 @@ fn perturbations_and_sets_are_named_when_refused() {
     .unwrap_err();
     assert!(err.contains("design.sobol.seed = -1"), "{err}");
 }
+
+/// Plans that could only exhaust the memory are refused, naming the count, before any
+/// variant is made: a sample of 1e8 points, 1e10 repetitions, and a grid whose three lists
+/// of 100 values cross into 1e6 runs (each list alone is fine).
+#[test]
+fn plans_beyond_the_run_limit_are_refused() {
+    let hundred: Vec<f64> = (0..100).map(|i| 0.1 + 0.001 * f64::from(i)).collect();
+    for (name, sweep, needles) in [
+        (
+            "lhs",
+            json!({ "base": base(), "factors": [
+                { "name": "mu", "pointer": "/pairs/*/friction", "range": [0.1, 0.5] } ],
+                "design": { "lhs": { "points": 100_000_000, "seed": 1 } } }),
+            vec!["design.lhs.points = 100000000", "from 1 to 100000"],
+        ),
+        (
+            "reps",
+            json!({ "base": base(), "factors": [
+                { "name": "mu", "pointer": "/pairs/*/friction", "values": [0.2] } ],
+                "repetitions": { "count": 10_000_000_000i64, "seed": 1,
+                                 "perturb": [ { "pointer": "/rods/0/position/0", "uniform": 1e-6 } ] } }),
+            vec!["repetitions.count = 10000000000", "from 1 to 100000"],
+        ),
+        (
+            "grid",
+            json!({ "base": base(), "factors": [
+                { "name": "a", "pointer": "/pairs/*/friction", "values": hundred },
+                { "name": "b", "pointer": "/pairs/*/restitution", "values": hundred },
+                { "name": "c", "pointer": "/duration", "values": hundred } ] }),
+            vec!["design", "plans 1000000 runs", "at most 100000"],
+        ),
+    ] {
+        let e = expand(name, sweep).unwrap_err();
+        for n in needles {
+            assert!(e.contains(n), "{name}: {n:?} not in {e}");
+        }
+    }
+}

@@ -345,15 +345,19 @@ pub fn read_json<T: serde::de::DeserializeOwned>(path: &Path) -> Result<T, Sweep
 
 /// A whole positive count from a signed field.
 pub fn positive_count(field: &str, v: i64, what: &str) -> Result<usize, SweepError> {
-    if v > 0 {
+    if v > 0 && v as u64 <= MAX_RUNS as u64 {
         Ok(v as usize)
     } else {
         Err(invalid(
             field,
-            format!("= {v}: must be a positive whole number of {what}"),
+            format!("= {v}: must be a whole number of {what} from 1 to {MAX_RUNS}"),
         ))
     }
 }
+
+/// The most runs a sweep or a calibration may plan (and the most of any count that sizes
+/// one): each is a simulation, and beyond this the plan alone would take the memory.
+pub const MAX_RUNS: usize = 100_000;
 
 /// A seed from a signed field.
 pub fn seed(field: &str, v: i64) -> Result<u64, SweepError> {

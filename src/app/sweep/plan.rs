@@ -3,7 +3,7 @@
 //! repetitions; each variant's scene made by applying the sweep's values to its base scene and
 //! checked as the run will check it (`Scene::validate`), before anything runs.
 
-use super::file::{Design, FactorKind, Perturbation, SweepDef, Target};
+use super::file::{Design, FactorKind, Perturbation, SweepDef, Target, MAX_RUNS};
 use super::sample::{latin_hypercube, sobol};
 use super::SweepError;
 use crate::app::output::fmt_num;
@@ -120,6 +120,38 @@ pub fn variant_id(i: usize, n: usize) -> String {
 
 /// The level combinations of the factors with values or scenes, in expansion order (the last
 /// factor fastest for a grid).
+/// Refuses a plan of more than [`MAX_RUNS`] runs before any of it is made: a grid's
+/// combinations are the product of its factors' levels, and a few long lists multiply past
+/// the memory.
+fn check_run_count(def: &SweepDef, level_factors: &[usize]) -> Result<(), SweepError> {
+    let sizes = level_factors
+        .iter()
+        .map(|&f| def.factors[f].levels() as u128);
+    let combinations: u128 = if def.design == Design::List {
+        sizes.take(1).sum::<u128>().max(1)
+    } else {
+        sizes.fold(1u128, |n, size| n.saturating_mul(size))
+    };
+    let points = match def.design {
+        Design::Grid | Design::List => 1,
+        Design::Lhs { points, .. } | Design::Sobol { points, .. } => points as u128,
+    };
+    let repetitions = def.repetitions.as_ref().map_or(1, |r| r.count as u128);
+    let runs = combinations
+        .saturating_mul(points)
+        .saturating_mul(repetitions);
+    if runs > MAX_RUNS as u128 {
+        return Err(SweepError::Field {
+            field: "design".into(),
+            message: format!(
+                "plans {runs} runs ({combinations} combinations of levels × {points} points × \
+                 {repetitions} repetitions): at most {MAX_RUNS}"
+            ),
+        });
+    }
+    Ok(())
+}
+
 fn level_combinations(def: &SweepDef, level_factors: &[usize]) -> Vec<Vec<usize>> {
     let sizes: Vec<usize> = level_factors
         .iter()
@@ -168,6 +200,7 @@ impl Plan {
         let level_factors: Vec<usize> = (0..def.factors.len())
             .filter(|&i| !matches!(def.factors[i].kind, FactorKind::Range(..)))
             .collect();
+        check_run_count(&def, &level_factors)?;
         let ranged: Vec<usize> = (0..def.factors.len())
             .filter(|&i| matches!(def.factors[i].kind, FactorKind::Range(..)))
             .collect();
