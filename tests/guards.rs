@@ -182,6 +182,26 @@ fn options_that_cannot_run_are_refused_before_any_file() {
     }
 }
 
+/// Under rapier's own contacts the step is rapier's (1/60 s): a shorter duration runs one
+/// whole step, and says so.
+#[test]
+fn a_duration_shorter_than_rapiers_step_is_warned() {
+    let (o, out, _) = run(
+        "rapier-short",
+        &base(),
+        &["--law", "rapier", "--duration", "0.002"],
+    );
+    let e = stderr(&o);
+    assert!(o.status.success(), "{e}");
+    assert!(
+        e.contains("duration = 0.002 is shorter than rapier's time step 1.667e-2 s"),
+        "{e}"
+    );
+    let summary: Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(summary["steps"], 1);
+}
+
 /// The output folder `run` gives the run `name` (without clearing it, unlike [`folder`]).
 fn folder_of(name: &str) -> PathBuf {
     std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join(format!("rapier-rods-guards-{name}"))

@@ -138,7 +138,7 @@ impl Run {
         let built = scene.build()?;
         let BuiltScene {
             mut world,
-            warnings,
+            mut warnings,
             chute,
             bulk,
             ..
@@ -147,6 +147,14 @@ impl Run {
             world.use_stock_contacts();
         }
         let dt = world.time_step();
+        if options.model == ContactModel::Rapier && duration < dt {
+            // the scene's own check saw the DEM step, not rapier's
+            warnings.push(format!(
+                "duration = {} is shorter than rapier's time step {dt:.3e} s: the run takes \
+                 one step, to t = {dt:.3e} s",
+                crate::app::output::fmt_num(duration)
+            ));
+        }
         if let Some(every) = options.checkpoint_every.filter(|&t| t < dt) {
             // a checkpoint is written and synced to disk each time: one every step would
             // make the run crawl, for no state that is not in the next one
