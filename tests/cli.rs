@@ -76,4 +76,33 @@ fn bad_flags_and_files_are_named() {
     assert!(!out.status.success());
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(err.contains("no/such/scene.json"), "{err}");
+
+    // two scenes of one file name would share their run folders: refused before any run
+    let tmp = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("rapier-rods-cli-compare");
+    let _ = std::fs::remove_dir_all(&tmp);
+    for sub in ["a", "b"] {
+        std::fs::create_dir_all(tmp.join(sub)).unwrap();
+        std::fs::copy(
+            scene("chute_brass_a.json"),
+            tmp.join(sub).join("scene.json"),
+        )
+        .unwrap();
+    }
+    let (a, b, out_dir) = (
+        tmp.join("a/scene.json"),
+        tmp.join("b/scene.json"),
+        tmp.join("cmp"),
+    );
+    let out = cli()
+        .args(["compare", a.to_str().unwrap(), b.to_str().unwrap(), "--out"])
+        .arg(&out_dir)
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{err}");
+    assert!(
+        err.contains("have the same name \"scene\"") && err.contains("a/scene.json"),
+        "{err}"
+    );
+    assert!(!out_dir.exists(), "a run was made");
 }

@@ -232,6 +232,25 @@ fn check_duration(duration: Option<f64>) -> Result<(), String> {
     }
 }
 
+/// Refuses two scenes of `compare` with one file name: their runs would share the folders
+/// `OUT/<name>_paper` and `OUT/<name>_rapier` and the table's rows (the second would delete
+/// the first with `--force`).
+fn check_distinct_names(scenes: &[PathBuf]) -> Result<(), String> {
+    let mut seen = std::collections::BTreeMap::new();
+    for path in scenes {
+        if let Some(first) = seen.insert(stem(path), path) {
+            return Err(format!(
+                "compare: {} and {} have the same name \"{}\": their runs would share a folder; \
+                 rename one",
+                first.display(),
+                path.display(),
+                stem(path)
+            ));
+        }
+    }
+    Ok(())
+}
+
 fn execute(command: Command) -> Result<i32, Box<dyn std::error::Error>> {
     match command {
         Command::Run {
@@ -295,6 +314,7 @@ fn execute(command: Command) -> Result<i32, Box<dyn std::error::Error>> {
             force,
         } => {
             check_duration(duration)?;
+            check_distinct_names(&scenes)?;
             let mut runs = Vec::new();
             for path in &scenes {
                 let s = Scene::load(path)?;
