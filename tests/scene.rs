@@ -754,3 +754,37 @@ fn extreme_values_do_not_panic() {
         assert!(r.is_ok(), "case {i} panicked");
     }
 }
+
+/// An axis-angle rotation whose angle overflows (or is too large to keep the orientation)
+/// is refused naming its field, for a wall and for a box an insertion avoids; a turn of
+/// several revolutions is still a rotation.
+#[test]
+fn rotations_too_large_to_mean_an_orientation_are_refused() {
+    let with = |walls: serde_json::Value, insert: serde_json::Value| {
+        let mut v: serde_json::Value = serde_json::from_str(BASE).unwrap();
+        v["walls"] = walls;
+        v["insert"] = insert;
+        Scene::from_json(&v.to_string()).unwrap()
+    };
+    let wall = |rotation: [f64; 3]| {
+        serde_json::json!([{ "cuboid": { "half_extents": [0.1, 0.1, 0.1] },
+                             "position": [5, 5, 5], "rotation": rotation, "material": "abs" }])
+    };
+    let m = build_error(&with(wall([1e300, 0.0, 0.0]), serde_json::json!([])));
+    assert_contains(&m, &["walls[0].rotation = [1e300, 0, 0]", "at most 1e6"]);
+    let m = build_error(&with(wall([0.0, 2e6, 0.0]), serde_json::json!([])));
+    assert_contains(
+        &m,
+        &["walls[0].rotation = [0, 2000000, 0]", "turn of 2e6 rad"],
+    );
+    let insert = serde_json::json!([{
+        "region": { "box": { "min": [0.4, -0.1, 0.01], "max": [0.5, 0.1, 0.05] } }, "count": 1,
+        "rods": { "radius": 1e-3, "length": 0.01, "material": "brass" },
+        "avoid": [ { "box": { "center": [0, 0, 0], "half_extents": [1, 1, 1], "rotation": [0, 0, 1e300] } } ] }]);
+    let m = build_error(&with(serde_json::json!([]), insert));
+    assert_contains(&m, &["insert[0].avoid[0].box.rotation", "at most 1e6"]);
+    // three and a half turns
+    assert!(with(wall([0.0, 0.0, 22.0]), serde_json::json!([]))
+        .build()
+        .is_ok());
+}

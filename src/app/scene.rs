@@ -739,6 +739,31 @@ fn check_direction(field: &str, v: [f64; 3]) -> Result<Vector, DemError> {
     Ok(u / len)
 }
 
+/// The largest rotation angle (rad) a scene may give: the half angle's sine and cosine keep
+/// the orientation to 1e-10 rad up to there (the spacing of doubles near 1e6), and a vector
+/// much longer overflows into no rotation at all.
+pub(crate) const MAX_ROTATION_ANGLE: f64 = 1e6;
+
+/// An axis-angle rotation vector (rad, its length the angle) as a rotation; refused when not
+/// finite or longer than [`MAX_ROTATION_ANGLE`].
+pub(crate) fn check_rotation(
+    field: &str,
+    v: [f64; 3],
+) -> Result<rapier3d_f64::math::Rotation, DemError> {
+    check_finite_vec(field, v)?;
+    let angle = vec3(v).length();
+    if !(angle <= MAX_ROTATION_ANGLE) {
+        return Err(DemError::invalid(
+            field,
+            fmt_vec(v),
+            &format!(
+                "is a turn of {angle:e} rad: at most {MAX_ROTATION_ANGLE:e} (a whole turn is 6.28)"
+            ),
+        ));
+    }
+    Ok(rapier3d_f64::math::Rotation::from_scaled_axis(vec3(v)))
+}
+
 /// The longest scene name (characters): a title, not a document.
 pub const MAX_NAME_CHARS: usize = 1000;
 

@@ -4,7 +4,7 @@
 use crate::contact::geometry::RodAxis;
 use crate::error::DemError;
 use crate::world::RodWorld;
-use rapier3d_f64::math::{Pose, Rotation, Vector};
+use rapier3d_f64::math::{Pose, Vector};
 use rapier3d_f64::parry::query;
 use rapier3d_f64::parry::shape::{Segment, SharedShape, TypedShape};
 
@@ -138,7 +138,10 @@ impl ObstacleSpec {
                 Ok(Obstacle::Box {
                     pose: Pose::from_parts(
                         finite("box.center", center)?,
-                        Rotation::from_scaled_axis(finite("box.rotation", rotation)?),
+                        crate::app::scene::check_rotation(
+                            &format!("{what}.box.rotation"),
+                            rotation,
+                        )?,
                     ),
                     half_extents: h,
                 })

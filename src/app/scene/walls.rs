@@ -26,7 +26,7 @@ use crate::error::DemError;
 use crate::material::MaterialId;
 use crate::wall::shapes;
 use crate::wall::{MeshSides, MotionPhase, WallBuilder, WallMesh, WallMotion};
-use rapier3d_f64::math::{Pose, Rotation, Vector};
+use rapier3d_f64::math::{Pose, Vector};
 use serde::{Deserialize, Serialize};
 use std::path::Path;
 
@@ -307,10 +307,9 @@ impl WallSpec {
         let position = self.position.unwrap_or([0.0; 3]);
         check_finite_vec(&format!("{what}.position"), position)?;
         let rotation = self.rotation.unwrap_or([0.0; 3]);
-        check_finite_vec(&format!("{what}.rotation"), rotation)?;
         Ok(Pose::from_parts(
             vec3(position),
-            Rotation::from_scaled_axis(vec3(rotation)),
+            super::check_rotation(&format!("{what}.rotation"), rotation)?,
         ))
     }
 
