@@ -257,6 +257,18 @@ impl MaterialSet {
         b: MaterialId,
         props: PairProperties,
     ) -> Result<(), DemError> {
+        for (argument, id) in [
+            ("MaterialSet::set_pair(a)", a),
+            ("MaterialSet::set_pair(b)", b),
+        ] {
+            if id.0 >= self.len() {
+                return Err(DemError::invalid(
+                    argument,
+                    id.0,
+                    &format!("is not a material of this set (it has {})", self.len()),
+                ));
+            }
+        }
         props.validate(&format!("pairs.{}-{}", self.name(a), self.name(b)))?;
         self.pairs.insert((a.0.min(b.0), a.0.max(b.0)), props);
         Ok(())

@@ -90,7 +90,7 @@ fn a_rod_sliding_past_a_fixed_parallel_rod_is_not_kicked() {
         )
         .unwrap();
     w.use_auto_time_step().unwrap();
-    w.advance(2e-4);
+    w.advance(2e-4).unwrap();
     let v = w.rod_body(rod).linvel();
     // the elastic energy of 1e-7 m of overlap cannot give more than sqrt(2 E/m); bound 1 mm/s
     assert!(
@@ -187,7 +187,7 @@ fn resting_rod(angle: f64, time: f64) -> (f64, f64) {
         )
         .unwrap();
     w.use_auto_time_step().unwrap();
-    w.advance(time);
+    w.advance(time).unwrap();
     let m = w.rod_body(rod).mass();
     let friction: f64 = w
         .contacts()
@@ -237,7 +237,7 @@ fn a_rod_past_a_cuboid_edge_tips_off() {
         .unwrap();
     w.use_auto_time_step().unwrap();
     let t = 0.02;
-    w.advance(t);
+    w.advance(t).unwrap();
     let rb = w.rod_body(rod);
     let tilt = -(*rb.rotation() * Vector::Z).z.asin();
     // a rigid rod pivoting on the edge, its centre d past it: α = g d / (k² + d²), k² = I_x/m

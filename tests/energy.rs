@@ -163,7 +163,7 @@ fn slide(tangential: TangentialModel, v: f64) -> (f64, EnergyBalance, f64) {
         .unwrap();
     w.use_auto_time_step().unwrap();
     let stop = v / (mu * G);
-    w.advance(1.5 * stop);
+    w.advance(1.5 * stop).unwrap();
     let slid = w.rod_body(rod).translation().x;
     (slid, w.energy(), m)
 }
@@ -206,7 +206,7 @@ fn rolling_resistance_takes_mu_r_n_per_metre_rolled() {
         .unwrap();
     w.use_auto_time_step().unwrap();
     let start = w.energy();
-    w.advance(0.1);
+    w.advance(0.1).unwrap();
     let rb = w.rod_body(rod);
     assert!(
         rb.linvel().length() < 1e-3 * v,
@@ -263,9 +263,9 @@ fn a_rising_wall_does_its_force_times_its_travel() {
         )
         .unwrap();
     w.use_auto_time_step().unwrap();
-    w.advance(0.05);
+    w.advance(0.05).unwrap();
     let start = (w.energy(), w.rod_body(rod).translation().z);
-    w.advance(0.05);
+    w.advance(0.05).unwrap();
     let b = w.energy();
     let m = w.rod_body(rod).mass();
     let risen = w.rod_body(rod).translation().z - start.1;
@@ -347,7 +347,7 @@ fn rods_inserted_and_removed_keep_the_books() {
         .unwrap();
     w.use_auto_time_step().unwrap();
     let start = w.energy().total();
-    w.advance(0.02);
+    w.advance(0.02).unwrap();
     // what the rod has as it goes, ½ m v² + ½ ω·I ω + m g z
     let rb = w.rod_body(falling);
     let (ix, _) = RodShape {
@@ -375,7 +375,7 @@ fn rods_inserted_and_removed_keep_the_books() {
         rel(brought, 0.5 * m * v * v + m * G * z) < 1e-12,
         "{brought}"
     );
-    w.advance(0.05);
+    w.advance(0.05).unwrap();
     let b = w.energy();
     // the leapfrog's energy of the removed rod is ½ m v·v' with velocities a step apart
     assert!(

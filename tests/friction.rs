@@ -24,7 +24,7 @@ fn rod_on_slope(angle_deg: f64, mu: f64, duration: f64) -> (f64, f64, f64) {
         )
         .unwrap();
     let dt = w.use_auto_time_step().unwrap();
-    w.advance(duration);
+    w.advance(duration).unwrap();
     (w.rod_body(rod).translation().x, w.time(), dt)
 }
 

@@ -252,7 +252,7 @@ fn settled_overlap(wall: impl FnOnce(&mut RodWorld, MaterialId)) -> f64 {
         )
         .unwrap();
     w.use_auto_time_step().unwrap();
-    w.advance(2e-3);
+    w.advance(2e-3).unwrap();
     R - w.rod_body(rod).translation().z
 }
 
@@ -315,7 +315,7 @@ fn tilt_past_edge(wall: WallBuilder, t: f64) -> f64 {
         )
         .unwrap();
     w.use_auto_time_step().unwrap();
-    w.advance(t);
+    w.advance(t).unwrap();
     -(*w.rod_body(rod).rotation() * Vector::Z).z.asin()
 }
 
@@ -674,7 +674,7 @@ fn drop_rod(wall: WallMesh, start: Vector, axis: Vector, time: f64) -> Vector {
         .insert_rod(RodBuilder::new(R, L, soft).axis(axis).translation(start))
         .unwrap();
     w.use_auto_time_step().unwrap();
-    w.advance(time);
+    w.advance(time).unwrap();
     w.rod_body(rod).translation()
 }
 

@@ -42,7 +42,7 @@ fn on_belt(mu: f64, belt: f64, times: &[f64]) -> Vec<(f64, f64)> {
     times
         .iter()
         .map(|&t| {
-            w.advance(t - w.time());
+            w.advance(t - w.time()).unwrap();
             (w.time(), w.rod_body(rod).linvel().x)
         })
         .collect()
@@ -115,7 +115,7 @@ fn a_rotating_drum_spins_a_rod_on_its_floor_up_to_rolling_without_slip() {
     };
     let mut first_rolling = None;
     while w.time() < 3.0 * catch_up {
-        w.advance(2e-4);
+        w.advance(2e-4).unwrap();
         if first_rolling.is_none() && slip(&w) < 0.05 * surface {
             first_rolling = Some(w.time());
         }
@@ -126,7 +126,7 @@ fn a_rotating_drum_spins_a_rod_on_its_floor_up_to_rolling_without_slip() {
         "slip closed at t = {t:.4} s, analytic {catch_up:.4} s"
     );
     // and it keeps rolling without slip (to the creep of the tangential spring)
-    w.advance(0.05);
+    w.advance(0.05).unwrap();
     assert!(slip(&w) < 0.02 * surface, "slip {} m/s", slip(&w));
     // the drum turned as scheduled, about its origin
     let body = &w.physics.bodies[handle.body.unwrap()];
@@ -180,11 +180,11 @@ fn gate_drop(candidates: CandidateSource) -> (f64, Vector, f64, u64) {
         )
         .unwrap();
     w.set_time_step(4e-6).unwrap();
-    w.advance(0.02);
+    w.advance(0.02).unwrap();
     let z_held = w.rod_body(rod).translation().z;
-    w.advance(0.08);
+    w.advance(0.08).unwrap();
     let falling = w.rod_body(rod).translation();
-    w.advance(0.5);
+    w.advance(0.5).unwrap();
     (
         z_held,
         falling,

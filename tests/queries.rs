@@ -42,7 +42,7 @@ fn a_ray_cast_hits_a_sliding_rod_where_it_is() {
     let down = |x: f64, y: f64| Ray::new(Vector::new(x, y, 0.1), Vector::new(0.0, 0.0, -1.0));
     let mut checks = 0;
     while w.time() < 0.1 {
-        w.advance(0.005);
+        w.advance(0.005).unwrap();
         let c = w.rod_body(rod).translation();
         // onto the axis: the rod, at its top
         let (hit, toi) = w

@@ -46,7 +46,7 @@ fn rod_on_floor_settles_at_weight_over_line_stiffness() {
         let k9 = 4.0 / 3.0 * R.sqrt() / compliance;
         let expected = resting_overlap(paper_rod_mass(density), k, k9);
         // several periods of the contact oscillation, damped out at e = 0.3
-        w.advance(2e-3);
+        w.advance(2e-3).unwrap();
         let z = w.rod_body(rod).translation().z;
         let overlap = R - z;
         // settled to 1.7e-9 (brass) and 1.3e-8 (acrylic); the line alone, m g / k, is 1.4e-4

@@ -58,7 +58,7 @@
 //! for w in &built.warnings {
 //!     eprintln!("warning: {w}");
 //! }
-//! built.world.advance(scene.duration);
+//! built.world.advance(scene.duration)?;
 //! # Ok::<(), rapier_rods::app::scene::SceneError>(())
 //! ```
 
@@ -752,7 +752,7 @@ pub(crate) fn check_rotation(
 ) -> Result<rapier3d_f64::math::Rotation, DemError> {
     check_finite_vec(field, v)?;
     let angle = vec3(v).length();
-    if !(angle <= MAX_ROTATION_ANGLE) {
+    if angle.is_nan() || angle > MAX_ROTATION_ANGLE {
         return Err(DemError::invalid(
             field,
             fmt_vec(v),

@@ -71,8 +71,21 @@ impl DemPipeline {
     /// Declares a kind of rod that will be added during the run (e.g. by a pour), so that
     /// the automatic step ([`DemPipeline::time_step_report`]) is judged with it as if two
     /// such rods were present.
-    pub fn expect_rods(&mut self, shape: RodShape, material: MaterialId) {
+    ///
+    /// Errors: a radius that is not positive, a length that is negative or not finite, or a
+    /// material not of this pipeline (the step would be judged on nothing real).
+    pub fn expect_rods(&mut self, shape: RodShape, material: MaterialId) -> Result<(), DemError> {
+        error::positive("DemPipeline::expect_rods(shape.radius)", shape.radius)?;
+        if !(shape.length >= 0.0 && shape.length.is_finite()) {
+            return Err(DemError::argument(
+                "DemPipeline::expect_rods(shape.length)",
+                shape.length,
+                Problem::Negative,
+            ));
+        }
+        self.check_material(material, "DemPipeline::expect_rods")?;
         self.expected_rods.push((shape, material));
+        Ok(())
     }
 
     /// The laws between every pair of body kinds present and the step they call for, with

@@ -720,7 +720,7 @@ impl RodWorld {
                     length: e.length,
                 },
                 id,
-            );
+            )?;
         }
         world
             .dem

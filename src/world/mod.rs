@@ -222,9 +222,9 @@ impl RodWorld {
 
     /// Declares a kind of rod that will be added during the run (e.g. by a pour), so that
     /// the automatic step ([`RodWorld::time_step_report`]) is judged with it as if two such
-    /// rods were present.
-    pub fn expect_rods(&mut self, shape: RodShape, material: MaterialId) {
-        self.dem.expect_rods(shape, material);
+    /// rods were present. Errors: see [`DemPipeline::expect_rods`].
+    pub fn expect_rods(&mut self, shape: RodShape, material: MaterialId) -> Result<(), DemError> {
+        self.dem.expect_rods(shape, material)
     }
 
     /// Sets every moving wall's velocities for the step from now (see [`WallMotion`]).
@@ -444,12 +444,23 @@ impl RodWorld {
         self.steps += 1;
     }
 
-    /// Advances by `duration` (s), in whole steps (the last one may end past it by less than a step).
-    pub fn advance(&mut self, duration: f64) {
-        let end = self.time + duration;
+    /// Advances by `duration` (s, finite and >= 0), in whole steps (the last one may end past
+    /// it by less than a step); the steps taken.
+    ///
+    /// Errors: a duration that is negative, NaN or infinite (which would never end), naming it.
+    pub fn advance(&mut self, duration: f64) -> Result<u64, DemError> {
+        if !(duration >= 0.0 && duration.is_finite()) {
+            return Err(DemError::argument(
+                "RodWorld::advance(duration)",
+                duration,
+                error::Problem::Negative,
+            ));
+        }
+        let (start, end) = (self.steps, self.time + duration);
         while self.time < end - 1e-9 * self.time_step() {
             self.step();
         }
+        Ok(self.steps - start)
     }
 
     /// Simulated time (s).
@@ -468,8 +479,17 @@ impl RodWorld {
     }
 
     /// A rod's body.
+    ///
+    /// Panics if the handle is not of this world's rods; [`RodWorld::get_rod_body`] returns
+    /// `None` instead.
     pub fn rod_body(&self, rod: RodHandle) -> &RigidBody {
         &self.physics.bodies[rod.body]
+    }
+
+    /// A rod's body, `None` if the handle is not of a rod in this world (another world's, or
+    /// a removed rod's).
+    pub fn get_rod_body(&self, rod: RodHandle) -> Option<&RigidBody> {
+        self.physics.bodies.get(rod.body)
     }
 
     /// Kinetic energy of all rods (J).

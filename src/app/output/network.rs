@@ -268,7 +268,7 @@ mod tests {
         let ball = RodBuilder::new(R, 0.0, brass).translation(Vector::new(0.03, 0.0, 3.0 * R));
         let ball = world.insert_rod(ball).unwrap();
         world.use_auto_time_step().unwrap();
-        world.advance(0.06);
+        world.advance(0.06).unwrap();
         let (m_rod, m_ball) = (world.rod_body(rod).mass(), world.rod_body(ball).mass());
         (world, m_rod, m_ball)
     }

@@ -124,7 +124,7 @@ impl Scene {
             let what = format!("pour[{i}]");
             let pourer = spec.resolve(materials, &what)?;
             for (shape, material) in pourer.kinds() {
-                world.expect_rods(shape, material);
+                world.expect_rods(shape, material)?;
             }
             run.add_pour(what, pourer);
         }

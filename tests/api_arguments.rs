@@ -1,0 +1,77 @@
+//! The core API's bad arguments get errors that name the function, the argument and its
+//! value, never a panic, a hang or a silent nothing: a duration to advance by, a material id
+//! of another set, a rod handle of another world, the kind of rod a run expects.
+
+mod common;
+use common::*;
+use rapier_rods::prelude::*;
+
+#[test]
+fn advance_refuses_a_duration_it_cannot_take_and_counts_the_steps_of_one_it_can() {
+    let (mut w, _, brass, _) = world(0.3, 0.6);
+    w.insert_rod(RodBuilder::new(R, L, brass)).unwrap();
+    let dt = 1e-6;
+    w.set_time_step(dt).unwrap();
+    for bad in [f64::NAN, -1.0, -dt, f64::INFINITY] {
+        let e = w.advance(bad).unwrap_err().to_string();
+        assert!(e.starts_with("RodWorld::advance(duration) = "), "{e}");
+        assert!(e.contains("must be a finite number >= 0"), "{e}");
+    }
+    assert_eq!(
+        (w.steps(), w.time()),
+        (0, 0.0),
+        "a refused duration took a step"
+    );
+    assert_eq!(w.advance(0.0).unwrap(), 0);
+    assert_eq!(w.advance(3.0 * dt).unwrap(), 3);
+    assert_eq!(w.steps(), 3);
+}
+
+#[test]
+fn ids_and_handles_of_another_set_or_world_are_named_not_followed() {
+    // a pair of materials the set does not have (ids of the paper's set, on an empty set)
+    let paper = MaterialSet::paper();
+    let brass = paper.id("brass").unwrap();
+    let mut empty = MaterialSet::new();
+    let e = empty
+        .set_pair(brass, brass, PairProperties::new(0.3, 0.6))
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.starts_with("MaterialSet::set_pair(a) = 1") && e.contains("not a material of this set"),
+        "{e}"
+    );
+    // a rod of another world
+    let (mut one, _, brass, _) = world(0.3, 0.6);
+    let (mut two, ..) = world(0.3, 0.6);
+    two.insert_rod(RodBuilder::new(R, L, brass)).unwrap();
+    let theirs = two
+        .insert_rod(RodBuilder::new(R, L, brass).translation(Vector::new(0.0, 0.0, 1.0)))
+        .unwrap();
+    let mine = one.insert_rod(RodBuilder::new(R, L, brass)).unwrap();
+    assert!(one.get_rod_body(theirs).is_none());
+    assert!(one.get_rod_body(mine).is_some());
+}
+
+#[test]
+fn an_expected_kind_of_rod_must_be_a_rod_of_this_world() {
+    let (mut w, _, brass, _) = world(0.3, 0.6);
+    let shape = |radius: f64, length: f64| RodShape { radius, length };
+    for (bad, needle) in [
+        (
+            shape(-1.0, L),
+            "DemPipeline::expect_rods(shape.radius) = -1",
+        ),
+        (
+            shape(R, f64::NAN),
+            "DemPipeline::expect_rods(shape.length) = NaN",
+        ),
+    ] {
+        let e = w.expect_rods(bad, brass).unwrap_err().to_string();
+        assert!(e.starts_with(needle), "{e}");
+    }
+    let foreign = MaterialId(w.dem.materials().len());
+    let e = w.expect_rods(shape(R, L), foreign).unwrap_err().to_string();
+    assert!(e.contains("is not a material of this pipeline"), "{e}");
+    assert!(w.expect_rods(shape(R, L), brass).is_ok());
+}
