@@ -1,12 +1,31 @@
-//! Eq 7 on an incline: a rod its friction can hold stays put (up to the stated creep,
-//! g sin θ Δt), one on a steeper slope slides at g (sin θ - μ cos θ).
+//! On an incline: a rod its friction can hold stays put (under the Mindlin spring, at the
+//! spring's static deflection; under eq 7, up to its stated creep g sin θ Δt), one on a
+//! steeper slope slides at g (sin θ - μ cos θ).
 
 mod common;
 use common::*;
+use rapier_rods::contact::TangentialModel;
 use rapier_rods::prelude::*;
 
 fn rod_on_slope(angle_deg: f64, mu: f64, duration: f64) -> (f64, f64, f64) {
-    let (mut w, _, brass, abs) = world(mu, 0.3);
+    rod_on_slope_with(angle_deg, mu, duration, TangentialModel::Mindlin)
+}
+
+fn rod_on_slope_with(
+    angle_deg: f64,
+    mu: f64,
+    duration: f64,
+    tangential: TangentialModel,
+) -> (f64, f64, f64) {
+    let mut materials = MaterialSet::paper();
+    materials
+        .set_default_pair(PairProperties {
+            tangential,
+            ..PairProperties::new(mu, 0.3)
+        })
+        .unwrap();
+    let (brass, abs) = (materials.id("brass").unwrap(), materials.id("abs").unwrap());
+    let mut w = RodWorld::new(materials);
     let t = angle_deg.to_radians();
     let g = 9.81;
     w.set_gravity(Vector::new(g * t.sin(), 0.0, -g * t.cos()))
@@ -36,13 +55,39 @@ fn slides_at_the_coulomb_rate_on_a_steep_slope() {
     assert!(rel(x, expected) < 0.01, "x = {x}, expected {expected}");
 }
 
+/// Eq 7 has no spring: a held rod creeps by its one-step stick limit, g sin θ Δt a second
+/// (the law's documented defect, bounded here).
 #[test]
-fn stays_put_on_a_slope_friction_can_hold() {
-    let (x, t, dt) = rod_on_slope(10.0, 0.3, 0.05);
+fn under_eq_7_a_held_rod_creeps_at_most_its_stated_rate() {
+    let (x, t, dt) = rod_on_slope_with(10.0, 0.3, 0.05, TangentialModel::Coulomb);
     let creep = 9.81 * 10f64.to_radians().sin() * dt; // m/s
     assert!(
         x.abs() <= creep * t * 1.5,
         "moved {x} m in {t} s (creep bound {} m)",
         creep * t
     );
+}
+
+/// The Mindlin spring holds the rod where its force balances the weight along the slope. The
+/// contact point sits at x = F/k_t, F = m g sin θ, k_t = 2(1 - ν)/(2 - ν) k for equal Poisson
+/// ratios (Mindlin 1949's tangential to normal stiffness, 0.788 at ν = 0.35), k eq 4's slope
+/// by hand; and the friction at the contact, r below the centre, tips the rod until the line's
+/// springs (k/L per metre, a moment stiffness of k L²/12) balance its moment r F, which moves
+/// the centre r φ = 12 r² F/(k L²) further (0.27% here). The caps' share of the stiffness
+/// (2e-4) is within the bound; without the tilt the bound fails. It does not creep: the same
+/// at twice the time.
+#[test]
+fn under_the_mindlin_spring_a_held_rod_sits_at_its_static_deflection() {
+    let (m, k) = (brass_rod_mass(), brass_on_abs_line_stiffness());
+    let nu = 0.35;
+    let k_t = 2.0 * (1.0 - nu) / (2.0 - nu) * k;
+    let force = m * 9.81 * 10f64.to_radians().sin();
+    let expected = force / k_t + 12.0 * R * R * force / (k * L * L);
+    for duration in [0.05, 0.1] {
+        let (x, ..) = rod_on_slope(10.0, 0.3, duration);
+        assert!(
+            rel(x, expected) < 5e-4,
+            "x = {x:e} m at {duration} s, expected {expected:e} m"
+        );
+    }
 }
