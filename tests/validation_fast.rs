@@ -26,6 +26,21 @@ const KNOWN_FAILURES: &[(&str, &str, &str)] = &[
     ),
     (
         "tangential",
+        "Mindlin, 0.2397° from the normal: rebound angle",
+        "the same micro-slip range: the rebound angle follows v_t'/v_t (0.24° against 0.12°)",
+    ),
+    (
+        "tangential",
+        "Mindlin, 2.2945° from the normal: rebound angle",
+        "the same (2.22° against 1.76°)",
+    ),
+    (
+        "tangential",
+        "Mindlin, 4.2922° from the normal: rebound angle",
+        "the same (3.98° against 2.96°)",
+    ),
+    (
+        "tangential",
         "Mindlin, 6.0025° from the normal: rebound spin",
         "the same micro-slip range: the no-slip spring spins the sphere less (56 against 136 rad/s)",
     ),

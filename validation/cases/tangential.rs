@@ -87,10 +87,14 @@ fn kharaz_constants() -> (f64, f64, f64) {
 
 /// Tolerances against the measurements: the experiment's own scatter and the digitising,
 /// and what a no-slip Mindlin spring can be asked to reproduce (it has no micro-slip annulus).
-fn tolerance(q: &str) -> Check {
+/// The tolerance of quantity `q` against a measured value `measured`. The rebound angle's is
+/// 10% of it, at most 2°: tan β' = (v_t'/v_t) tan θ / e_n carries v_t'/v_t's ±0.06 (about 8%
+/// of its 0.7) into the angle, and a fixed 2° could not fail below a few degrees, where the
+/// angles themselves are smaller.
+fn tolerance(q: &str, measured: f64) -> Check {
     match q {
         "et" => Check::Abs(0.06),
-        "rebound" => Check::Abs(2.0),
+        "rebound" => Check::Abs((0.1 * measured.abs()).min(2.0)),
         _ => Check::Rel(0.2),
     }
 }
@@ -132,7 +136,7 @@ pub fn run(ctx: &Ctx) -> CaseReport {
                 format!("Mindlin, {}° from the normal: {}", num(*deg), label(q)),
                 mindlin,
                 *measured,
-                tolerance(q),
+                tolerance(q, *measured),
             )
             .src("Kharaz, Gorham & Salman 2001 (measured)"),
         );
