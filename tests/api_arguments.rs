@@ -51,6 +51,17 @@ fn ids_and_handles_of_another_set_or_world_are_named_not_followed() {
     let mine = one.insert_rod(RodBuilder::new(R, L, brass)).unwrap();
     assert!(one.get_rod_body(theirs).is_none());
     assert!(one.get_rod_body(mine).is_some());
+    // a handle of the right index but another body (a wall's), and a removed rod's
+    let wall = one
+        .insert_wall(WallBuilder::plane(Vector::ZERO, Vector::Z, brass))
+        .unwrap();
+    let forged = RodHandle {
+        body: wall.body.unwrap(),
+        ..mine
+    };
+    assert!(one.get_rod_body(forged).is_none());
+    one.remove_rod(mine).unwrap();
+    assert!(one.get_rod_body(mine).is_none());
 }
 
 #[test]

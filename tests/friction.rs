@@ -69,9 +69,10 @@ fn under_eq_7_a_held_rod_creeps_at_most_its_stated_rate() {
 }
 
 /// The Mindlin spring holds the rod where its force balances the weight along the slope. The
-/// contact point sits at x = F/k_t, F = m g sin θ, k_t = 2(1 - ν)/(2 - ν) k for equal Poisson
-/// ratios (Mindlin 1949's tangential to normal stiffness, 0.788 at ν = 0.35), k eq 4's slope
-/// by hand; and the friction at the contact, r below the centre, tips the rod until the line's
+/// contact point sits at x = F/k_t, F = m g sin θ, k eq 4's slope by hand, and k_t the
+/// model's tangential stiffness, 2(1 - ν)/(2 - ν) k for equal Poisson ratios (0.788 at
+/// ν = 0.35): Mindlin's (1949) ratio for a point contact, which the crate takes for every
+/// contact, lines included (a modelling choice, typed here; the statics below are not); and the friction at the contact, r below the centre, tips the rod until the line's
 /// springs (k/L per metre, a moment stiffness of k L²/12) balance its moment r F, which moves
 /// the centre r φ = 12 r² F/(k L²) further (0.27% here). The caps' share of the stiffness
 /// (2e-4) is within the bound; without the tilt the bound fails. It does not creep: the same

@@ -262,6 +262,15 @@ fn bad_specs_are_named() {
         e.starts_with("insert[0].count = 20000000") && e.contains("at most 10000000"),
         "{e}"
     );
+    // a fraction of a cubic metre in 0.1 mm spheres: some 1e11 rods
+    let e = err(
+        r#"{ "region": { "box": { "min": [0, 0, 0], "max": [1, 1, 1] } }, "volume_fraction": 0.5,
+             "rods": { "radius": 1e-4, "length": 0, "material": "brass" } }"#,
+    );
+    assert!(
+        e.starts_with("insert[0].volume_fraction = 0.5") && e.contains("1.194e11 rods"),
+        "{e}"
+    );
     let e = sized("10", "1000000000000");
     assert!(
         e.starts_with("insert[0].max_attempts = 1000000000000") && e.contains("1 to 1000000"),
@@ -277,6 +286,14 @@ fn bad_specs_are_named() {
         e.starts_with("pour[0].rate = 100000000000") && e.contains("pours 100000000 rods"),
         "{e}"
     );
+    // a count past the counter's range is refused before it is counted
+    let pour = PourSpec {
+        rate: 1e20,
+        end: 1.0,
+        ..pour
+    };
+    let e = pour.resolve(&m, "pour[0]").unwrap_err().to_string();
+    assert!(e.starts_with("pour[0].rate = 100000000000000000000"), "{e}");
 }
 
 #[test]
@@ -392,7 +409,12 @@ fn pour_due_times_follow_the_rate() {
 /// divide evenly, and at times on, just before and just after the due times.
 #[test]
 fn rods_due_by_a_time_are_those_whose_due_time_has_come() {
-    for (rate, start, end) in [(100.0, 0.0, 0.5), (1.0 / 3.0, -2.0, 40.0), (7.3, 0.1, 3.0)] {
+    for (rate, start, end) in [
+        (100.0, 0.0, 0.5),
+        (1.0 / 3.0, -2.0, 40.0),
+        (7.3, 0.1, 3.0),
+        (7.3, 1e6, 1e6 + 3.0),
+    ] {
         let spec: PourSpec = serde_json::from_value(serde_json::json!({
             "region": { "box": { "min": [0, 0, 0], "max": [0.1, 0.1, 0.1] } },
             "rate": rate, "start": start, "end": end,
@@ -406,12 +428,22 @@ fn rods_due_by_a_time_are_those_whose_due_time_has_come() {
             let t = pour.due_time(k);
             times.extend([t, t.next_down(), t.next_up()]);
         }
-        for t in times {
+        for &t in &times {
             assert_eq!(
                 pour.due_by(t),
                 counted(t),
                 "rate {rate}, start {start}, t = {t}"
             );
+        }
+        // once rods are poured, none fewer are due than were poured
+        let expected: Vec<u64> = times.iter().map(|&t| counted(t)).collect();
+        let mut world = RodWorld::new(MaterialSet::paper());
+        let mut pour = pour;
+        pour.pour_at(pour.due_time(pour.total() / 2), &mut world)
+            .unwrap();
+        assert!(pour.poured() > 0);
+        for (&t, &n) in times.iter().zip(&expected) {
+            assert_eq!(pour.due_by(t), n.max(pour.poured()), "t = {t}");
         }
     }
 }
@@ -493,7 +525,7 @@ fn a_pour_that_finds_no_room_says_so_at_the_end() {
         .summary
         .warnings
         .iter()
-        .filter(|w| w.starts_with("pour[0]: ") && w.contains(" of its 1000 rods poured"))
+        .filter(|w| w.starts_with("pour[0]: ") && w.contains("poured (of its 1000)"))
         .collect();
     assert_eq!(said.len(), 1, "{:?}", short.summary.warnings);
     let whole = run_scene(&scene(4000.0), &options).unwrap();

@@ -24,7 +24,7 @@ fn resting_overlap(m: f64, k: f64, k9: f64) -> f64 {
 }
 
 #[test]
-fn rod_on_floor_settles_at_weight_over_line_stiffness() {
+fn rod_on_floor_settles_where_its_line_and_caps_carry_its_weight() {
     // Table 1's moduli and the crate's documented densities, typed here
     for (name, modulus, density) in [("brass", 103e9, 8530.0), ("acrylic", 3.14e9, 1190.0)] {
         let (mut w, _, _, abs) = world(0.3, 0.3);

@@ -270,4 +270,42 @@ fn plans_beyond_the_run_limit_are_refused() {
             assert!(e.contains(n), "{name}: {n:?} not in {e}");
         }
     }
+    // the same three lists zipped are 100 runs, not a million
+    let zipped = expand(
+        "zipped",
+        json!({ "base": base(), "design": "list", "factors": [
+            { "name": "a", "pointer": "/pairs/*/friction", "values": hundred },
+            { "name": "b", "pointer": "/pairs/*/restitution", "values": hundred },
+            { "name": "c", "pointer": "/duration", "values": hundred } ] }),
+    )
+    .unwrap();
+    assert_eq!(zipped.variants.len(), 100);
+}
+
+/// A base scene that gives a material twice is refused as the scene itself refuses it: the
+/// sweep reads its text, not only the value (which keeps the last of the two in silence).
+#[test]
+fn a_base_scene_with_a_key_given_twice_is_refused() {
+    let text = std::fs::read_to_string(base()).unwrap().replacen(
+        "\"soft\": { \"young_modulus\": 2e6, \"poisson_ratio\": 0.3, \"density\": 1000 },",
+        "\"soft\": { \"young_modulus\": 2e6, \"poisson_ratio\": 0.3, \"density\": 1000 },\n    \"soft\": \"brass\",",
+        1,
+    );
+    assert!(
+        text.contains("\"soft\": \"brass\""),
+        "the replacement found its text"
+    );
+    let file =
+        std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("rapier-rods-plan-twice-base.json");
+    std::fs::write(&file, text).unwrap();
+    let e = expand(
+        "twice",
+        json!({ "base": file, "factors": [
+            { "name": "mu", "pointer": "/pairs/*/friction", "values": [0.2] } ] }),
+    )
+    .unwrap_err();
+    assert!(
+        e.contains("not a scene") && e.contains("\"soft\" is given twice"),
+        "{e}"
+    );
 }

@@ -544,6 +544,12 @@ impl DemPipeline {
         Ok(())
     }
 
+    /// Whether `rod` is a rod of this pipeline that has not been removed. A handle is a value:
+    /// another pipeline's handle equal to one of this pipeline's counts as this one's.
+    pub fn holds_rod(&self, rod: RodHandle) -> bool {
+        matches!(self.rods.get(rod.index), Some(e) if e.handle == rod && !e.removed)
+    }
+
     /// Rod `index`'s entry (snapshots).
     pub(crate) fn rod_entry(&self, index: usize) -> &RodEntry {
         &self.rods[index]

@@ -486,10 +486,15 @@ impl RodWorld {
         &self.physics.bodies[rod.body]
     }
 
-    /// A rod's body, `None` if the handle is not of a rod in this world (another world's, or
-    /// a removed rod's).
+    /// A rod's body, `None` if the handle is not of a rod in this world or the rod was removed
+    /// (see [`DemPipeline::holds_rod`]: another world's handle equal to one of this world's
+    /// cannot be told from it).
     pub fn get_rod_body(&self, rod: RodHandle) -> Option<&RigidBody> {
-        self.physics.bodies.get(rod.body)
+        if self.dem.holds_rod(rod) {
+            self.physics.bodies.get(rod.body)
+        } else {
+            None
+        }
     }
 
     /// Kinetic energy of all rods (J).

@@ -23,7 +23,7 @@
 
 use super::theory::{self, Mat, ACRYLIC, BRASS};
 use super::{num, series, CaseReport, Check, Ctx, Row};
-use rapier_rods::contact::geometry::{closest_axis_parameters, rod_rod_contact, RodAxis};
+use rapier_rods::contact::geometry::{rod_rod_contact, RodAxis};
 use rapier_rods::contact::stiffness::line_fit_half_width;
 use rapier_rods::contact::{
     contact_forces, ContactState, Junctions, Kinematics, LawSettings, LineLaw, PairConstants,
@@ -44,40 +44,51 @@ fn constants(m: Mat) -> PairConstants {
 }
 
 /// Rod B of the configuration (u, θ, δ), or `None` if B cannot touch A there: centre at
-/// (u, 0, z), axis turned by θ about z, z chosen by bisection so that the closest points are
-/// 2r - δ apart.
+/// (u, 0, z), axis turned by θ about z, at the height z where the axes are 2r - δ apart. Both
+/// axes lie in horizontal planes, so their distance is `sqrt(z² + g²)` with `g` the gap of
+/// their projections ([`projected_gap`]): z in closed form, not through the crate's segment
+/// routine, so that what overlaps is decided apart from the code under test.
 fn rod_b(u: f64, theta: f64, delta: f64) -> Option<RodAxis> {
-    let a = RodAxis {
-        center: Vector::ZERO,
-        axis: Vector::X,
-        half_length: H,
-        radius: R,
-    };
-    let at = |z: f64| RodAxis {
-        center: Vector::new(u, 0.0, z),
+    let target = 2.0 * R - delta;
+    let gap = projected_gap(u, theta);
+    if gap > target {
+        return None;
+    }
+    Some(RodAxis {
+        center: Vector::new(u, 0.0, (target * target - gap * gap).sqrt()),
         axis: Vector::new(theta.cos(), theta.sin(), 0.0),
         half_length: H,
         radius: R,
+    })
+}
+
+/// The distance (m) between the projections onto the xy-plane of A's axis, `(s, 0)` for
+/// `|s| <= h`, and B's, `(u, 0) + t (cos θ, sin θ)` for `|t| <= h`: 0 where they meet (B's
+/// line crosses A's only at t = 0, i.e. at `(u, 0)`, unless the two are one line), else the
+/// nearest of the four ends to the other segment.
+fn projected_gap(u: f64, theta: f64) -> f64 {
+    let (c, s) = (theta.cos(), theta.sin());
+    let meet = if s == 0.0 {
+        u.abs() <= 2.0 * H
+    } else {
+        u.abs() <= H
     };
-    let distance = |z: f64| {
-        let b = at(z);
-        let (s, t) = closest_axis_parameters(&a, &b);
-        (a.point(s) - b.point(t)).length()
+    if meet {
+        return 0.0;
+    }
+    let to_a = |x: f64, y: f64| (x - x.clamp(-H, H)).hypot(y);
+    let to_b = |x: f64, y: f64| {
+        let t = ((x - u) * c + y * s).clamp(-H, H);
+        (x - u - t * c).hypot(y - t * s)
     };
-    let target = 2.0 * R - delta;
-    let (mut lo, mut hi) = (0.0, 2.0 * R);
-    if distance(lo) > target {
-        return None;
-    }
-    for _ in 0..80 {
-        let mid = 0.5 * (lo + hi);
-        if distance(mid) < target {
-            lo = mid;
-        } else {
-            hi = mid;
-        }
-    }
-    Some(at(0.5 * (lo + hi)))
+    [
+        to_a(u - H * c, -H * s),
+        to_a(u + H * c, H * s),
+        to_b(-H, 0.0),
+        to_b(H, 0.0),
+    ]
+    .into_iter()
+    .fold(f64::INFINITY, f64::min)
 }
 
 /// The crate's normal force (N) at configuration (u, θ, δ), 0 where B cannot touch.

@@ -85,10 +85,9 @@ fn kharaz_constants() -> (f64, f64, f64) {
     (m, es, gs)
 }
 
-/// Tolerances against the measurements: the experiment's own scatter and the digitising,
-/// and what a no-slip Mindlin spring can be asked to reproduce (it has no micro-slip annulus).
-/// The tolerance of quantity `q` against a measured value `measured`. The rebound angle's is
-/// 10% of it, at most 2°: tan β' = (v_t'/v_t) tan θ / e_n carries v_t'/v_t's ±0.06 (about 8%
+/// The tolerance of quantity `q` against a measured value `measured`: the experiment's own
+/// scatter and the digitising, and what a no-slip Mindlin spring can be asked to reproduce (it
+/// has no micro-slip annulus). The rebound angle's is 10% of it, at most 2°: tan β' = (v_t'/v_t) tan θ / e_n carries v_t'/v_t's ±0.06 (about 8%
 /// of its 0.7) into the angle, and a fixed 2° could not fail below a few degrees, where the
 /// angles themselves are smaller.
 fn tolerance(q: &str, measured: f64) -> Check {
@@ -235,7 +234,7 @@ pub fn run(ctx: &Ctx) -> CaseReport {
     rep.notes.push(
         "Alumina E = 380 GPa, ν = 0.23, ρ = 4000 kg/m³; glass E = 70 GPa, ν = 0.25; μ = 0.092, \
          e = 0.98; the automatic step for the 3.9 m/s impact. Tolerances against the measured \
-         points: ±0.06 on v_t'/v_t, ±2° on the rebound angle, ±20% on the spin (the scatter of \
+         points: ±0.06 on v_t'/v_t, 10% (at most 2°) on the rebound angle, ±20% on the spin (the scatter of \
          the digitised points and what a no-slip Mindlin spring, without Mindlin-Deresiewicz's \
          micro-slip annulus, can reproduce)."
             .to_string(),

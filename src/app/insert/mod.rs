@@ -215,10 +215,30 @@ impl InsertSpec {
         };
         let (region, clearance, max_attempts) =
             check_common(&self.region, self.clearance, self.max_attempts, what)?;
+        let rods = self.rods.resolve(materials, &format!("{what}.rods"))?;
+        if let Amount::VolumeFraction(f) = amount {
+            // the most rods the fraction can take: the region filled with the smallest rods
+            let smallest = rods
+                .corner_kinds()
+                .iter()
+                .map(|(shape, _)| shape.volume())
+                .fold(f64::INFINITY, f64::min);
+            let most = f * region.volume() / smallest;
+            if !(most <= MAX_RODS_PER_INSERTION as f64) {
+                return Err(DemError::invalid(
+                    format!("{what}.volume_fraction"),
+                    f,
+                    &format!(
+                        "asks for up to {most:.3e} rods of the smallest size in the region: at \
+                         most {MAX_RODS_PER_INSERTION}"
+                    ),
+                ));
+            }
+        }
         Ok(Insertion {
             region,
             amount,
-            rods: self.rods.resolve(materials, &format!("{what}.rods"))?,
+            rods,
             seed: self.seed,
             clearance,
             max_attempts,

@@ -125,8 +125,13 @@ impl PourSpec {
                 &format!("must be a finite time after start = {} s", self.start),
             ));
         }
-        // Every k with start + k / rate < end.
-        let mut count = ((self.end - self.start) * self.rate).ceil().max(0.0) as u64;
+        // Every k with start + k / rate < end; a count beyond the limit is refused before it
+        // is counted out (at 1e20 rods a second it would not fit in the counter)
+        let span = (self.end - self.start) * self.rate;
+        if !(span <= super::MAX_RODS_PER_INSERTION as f64 + 1.0) {
+            return Err(too_many_rods(self, what, span));
+        }
+        let mut count = span.ceil().max(0.0) as u64;
         while count > 0 && due_time(self.start, self.rate, count - 1) >= self.end {
             count -= 1;
         }
@@ -134,16 +139,7 @@ impl PourSpec {
             count += 1;
         }
         if count > super::MAX_RODS_PER_INSERTION {
-            return Err(DemError::invalid(
-                format!("{what}.rate"),
-                self.rate,
-                &format!(
-                    "pours {count} rods from {} s to {} s: at most {} a pour",
-                    self.start,
-                    self.end,
-                    super::MAX_RODS_PER_INSERTION
-                ),
-            ));
+            return Err(too_many_rods(self, what, count as f64));
         }
         Ok(Pourer {
             region,
@@ -163,6 +159,20 @@ impl PourSpec {
             inserted: Vec::new(),
         })
     }
+}
+
+/// The error of a pour of `count` rods, more than [`super::MAX_RODS_PER_INSERTION`].
+fn too_many_rods(spec: &PourSpec, what: &str, count: f64) -> DemError {
+    DemError::invalid(
+        format!("{what}.rate"),
+        spec.rate,
+        &format!(
+            "pours {count:.0} rods from {} s to {} s: at most {} a pour",
+            spec.start,
+            spec.end,
+            super::MAX_RODS_PER_INSERTION
+        ),
+    )
 }
 
 fn due_time(start: f64, rate: f64, k: u64) -> f64 {

@@ -142,7 +142,9 @@ pub struct RunSummary {
     pub checkpoint: Option<PathBuf>,
     /// The guards' thresholds.
     pub guards: GuardSpec,
-    /// Warnings from the scene.
+    /// Warnings: the scene's (fields shorter than the step, a very long run, a duration shorter
+    /// than rapier's step), then those the outputs add as they close (a plot left out, a pour
+    /// that fell short).
     pub warnings: Vec<String>,
     /// Warnings from the guards (printed on stderr when raised).
     pub guard_warnings: Vec<String>,

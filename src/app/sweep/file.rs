@@ -343,7 +343,7 @@ pub fn read_json<T: serde::de::DeserializeOwned>(path: &Path) -> Result<T, Sweep
     })
 }
 
-/// A whole positive count from a signed field.
+/// A whole count from 1 to [`MAX_RUNS`] from a signed field.
 pub fn positive_count(field: &str, v: i64, what: &str) -> Result<usize, SweepError> {
     if v > 0 && v as u64 <= MAX_RUNS as u64 {
         Ok(v as usize)
@@ -402,12 +402,14 @@ pub fn read_base(
 ) -> Result<BaseScene, SweepError> {
     let path = dir.join(file);
     let json: Value = read_json(&path).map_err(|e| invalid(field, format!("= \"{file}\": {e}")))?;
-    let scene: Result<Scene, _> = serde_path_to_error::deserialize(&json);
-    if let Err(e) = scene {
-        return Err(invalid(
-            field,
-            format!("= \"{file}\": not a scene: {}: {}", e.path(), e.inner()),
-        ));
+    // from the text, not the value: a value keeps only the last of a key given twice, which
+    // the scene refuses (a second "brass": "acrylic" would run acrylic rods)
+    let text = std::fs::read_to_string(&path).map_err(|source| SweepError::Io {
+        path: path.clone(),
+        source,
+    })?;
+    if let Err(e) = Scene::from_json(&text) {
+        return Err(invalid(field, format!("= \"{file}\": not a scene: {e}")));
     }
     Ok(BaseScene { label, path, json })
 }

@@ -118,8 +118,6 @@ pub fn variant_id(i: usize, n: usize) -> String {
     format!("v{i:0width$}")
 }
 
-/// The level combinations of the factors with values or scenes, in expansion order (the last
-/// factor fastest for a grid).
 /// Refuses a plan of more than [`MAX_RUNS`] runs before any of it is made: a grid's
 /// combinations are the product of its factors' levels, and a few long lists multiply past
 /// the memory.
@@ -152,6 +150,8 @@ fn check_run_count(def: &SweepDef, level_factors: &[usize]) -> Result<(), SweepE
     Ok(())
 }
 
+/// The level combinations of the factors with values or scenes, in expansion order (the last
+/// factor fastest for a grid).
 fn level_combinations(def: &SweepDef, level_factors: &[usize]) -> Vec<Vec<usize>> {
     let sizes: Vec<usize> = level_factors
         .iter()

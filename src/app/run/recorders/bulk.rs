@@ -84,14 +84,18 @@ impl Recorder for BulkFiles {
 
     fn finish(&mut self, frame: &Frame, result: &mut RunResult) -> Result<(), RunError> {
         let bulk = self.bulk.borrow();
-        // a pour whose every rod was due by the end but that found no room for some: said,
-        // not only counted in bulk_summary.json
+        // a pour that found no room for rods due by its last call (before the last step;
+        // rods due during that step were never tried): said, not only counted in
+        // bulk_summary.json
+        let last_call = frame.time - frame.world.time_step();
         for (name, pour) in bulk.pours() {
-            let (poured, total) = (pour.poured(), pour.total());
-            if poured < total && pour.due_time(total - 1) <= frame.time {
+            let (poured, due) = (pour.poured(), pour.due_by(last_call));
+            if poured < due {
                 result.summary.warnings.push(format!(
-                    "{name}: {poured} of its {total} rods poured; the others found no room \
-                     in its region (a lower rate, a larger region or more time lets them in)"
+                    "{name}: {poured} of the {due} rods due by t = {last_call:.3e} s poured (of \
+                     its {}); the others found no room in its region (a lower rate, a larger \
+                     region or more time lets them in)",
+                    pour.total()
                 ));
             }
         }

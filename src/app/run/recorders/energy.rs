@@ -132,8 +132,8 @@ impl Recorder for EnergyFile {
                 plot_energy_balance(&dir.join(PLOT), &rows)?;
             } else {
                 result.summary.warnings.push(format!(
-                    "{PLOT} not drawn: {CSV} has {} row (a plot needs two samples)",
-                    rows.len()
+                    "{PLOT} not drawn: {CSV} has {} (a plot needs two samples)",
+                    if rows.is_empty() { "no row" } else { "one row" }
                 ));
             }
         }
