@@ -224,7 +224,7 @@ impl InsertSpec {
                 .map(|(shape, _)| shape.volume())
                 .fold(f64::INFINITY, f64::min);
             let most = f * region.volume() / smallest;
-            if !(most <= MAX_RODS_PER_INSERTION as f64) {
+            if most.is_nan() || most > MAX_RODS_PER_INSERTION as f64 {
                 return Err(DemError::invalid(
                     format!("{what}.volume_fraction"),
                     f,

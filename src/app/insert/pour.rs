@@ -128,7 +128,7 @@ impl PourSpec {
         // Every k with start + k / rate < end; a count beyond the limit is refused before it
         // is counted out (at 1e20 rods a second it would not fit in the counter)
         let span = (self.end - self.start) * self.rate;
-        if !(span <= super::MAX_RODS_PER_INSERTION as f64 + 1.0) {
+        if span.is_nan() || span > super::MAX_RODS_PER_INSERTION as f64 + 1.0 {
             return Err(too_many_rods(self, what, span));
         }
         let mut count = span.ceil().max(0.0) as u64;
