@@ -164,15 +164,15 @@ fn bad_calibration_files_are_named() {
     let measured = dir.join("m.csv");
     std::fs::write(&measured, "time,rod,x\n0,0,0.02\n0.1,0,0.03\n").unwrap();
     let cal = calibration_file(&dir, &measured, [0.5, 0.1]);
-    let o = Command::new(exe())
-        .args([
-            "calibrate",
-            cal.to_str().unwrap(),
-            "--out",
-            dir.join("o").to_str().unwrap(),
-        ])
-        .output()
-        .unwrap();
+    let out = dir.join("o");
+    let refused_run = |cal: &Path| {
+        Command::new(exe())
+            .args(["calibrate", cal.to_str().unwrap(), "--out"])
+            .arg(&out)
+            .output()
+            .unwrap()
+    };
+    let o = refused_run(&cal);
     assert!(!o.status.success());
     let err = text(&o.stderr);
     assert!(
@@ -182,15 +182,7 @@ fn bad_calibration_files_are_named() {
 
     std::fs::write(&measured, "time,rod,x\n0,0,0.02\n9,0,0.03\n").unwrap();
     let cal = calibration_file(&dir, &measured, [0.1, 0.5]);
-    let o = Command::new(exe())
-        .args([
-            "calibrate",
-            cal.to_str().unwrap(),
-            "--out",
-            dir.join("o").to_str().unwrap(),
-        ])
-        .output()
-        .unwrap();
+    let o = refused_run(&cal);
     let err = text(&o.stderr);
     assert!(
         !o.status.success() && err.contains("m.csv") && err.contains("time 9 s"),
@@ -198,15 +190,7 @@ fn bad_calibration_files_are_named() {
     );
 
     std::fs::write(&measured, "time,rod,y\n0,0,0.02\n").unwrap();
-    let o = Command::new(exe())
-        .args([
-            "calibrate",
-            cal.to_str().unwrap(),
-            "--out",
-            dir.join("o").to_str().unwrap(),
-        ])
-        .output()
-        .unwrap();
+    let o = refused_run(&cal);
     let err = text(&o.stderr);
     assert!(
         !o.status.success() && err.contains("no column \"x\""),
@@ -218,15 +202,7 @@ fn bad_calibration_files_are_named() {
         serde_json::from_str(&std::fs::read_to_string(&cal).unwrap()).unwrap();
     file["fit"]["initial_points"] = serde_json::json!(10_000_000_000i64);
     std::fs::write(&cal, file.to_string()).unwrap();
-    let o = Command::new(exe())
-        .args([
-            "calibrate",
-            cal.to_str().unwrap(),
-            "--out",
-            dir.join("o").to_str().unwrap(),
-        ])
-        .output()
-        .unwrap();
+    let o = refused_run(&cal);
     let err = text(&o.stderr);
     assert!(
         o.status.code() == Some(1)
