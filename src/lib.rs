@@ -90,8 +90,8 @@ pub use world::{
 /// World snapshots ([`RodWorld::save`], [`RodWorld::load`]): their parts.
 pub mod snapshot {
     pub use crate::world::{
-        BodySnapshot, RodContactSnapshot, RodSnapshot, SnapshotError, WallContactSnapshot,
-        WallShapeSnapshot, WallSnapshot, WorldSnapshot, WORLD_SNAPSHOT_FORMAT,
+        BodySnapshot, ExpectedRodSnapshot, RodContactSnapshot, RodSnapshot, SnapshotError,
+        WallContactSnapshot, WallShapeSnapshot, WallSnapshot, WorldSnapshot, WORLD_SNAPSHOT_FORMAT,
         WORLD_SNAPSHOT_VERSION,
     };
 }

@@ -170,6 +170,19 @@ fn other_versions_formats_and_stock_contacts_are_refused() {
         });
     let e = RodWorld::load(&s).err().unwrap().to_string();
     assert!(e.contains("rod_contacts[0]"), "{e}");
+    // a kind of rod the run expects, of no size: named by the snapshot's field
+    let mut s = w.save().unwrap();
+    s.expected_rods
+        .push(rapier_rods::snapshot::ExpectedRodSnapshot {
+            radius: -1.0,
+            length: 0.01,
+            material: 0,
+        });
+    let e = RodWorld::load(&s).err().unwrap().to_string();
+    assert!(
+        e.contains("expected_rods[0]") && e.contains("shape.radius) = -1"),
+        "{e}"
+    );
     let mut stock = incline();
     stock.use_stock_contacts();
     assert_eq!(stock.save().err(), Some(SnapshotError::StockContacts));

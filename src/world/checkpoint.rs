@@ -714,13 +714,17 @@ impl RodWorld {
         }
         for (k, e) in snapshot.expected_rods.iter().enumerate() {
             let id = material(e.material, format!("expected_rods[{k}].material"))?;
-            world.expect_rods(
-                RodShape {
-                    radius: e.radius,
-                    length: e.length,
-                },
-                id,
-            )?;
+            let shape = RodShape {
+                radius: e.radius,
+                length: e.length,
+            };
+            // named by the snapshot's field, with the pipeline's reason
+            world
+                .expect_rods(shape, id)
+                .map_err(|error| SnapshotError::Inconsistent {
+                    what: format!("expected_rods[{k}]"),
+                    reason: error.to_string(),
+                })?;
         }
         world
             .dem

@@ -5,8 +5,9 @@ mod checkpoint;
 mod impact;
 
 pub use checkpoint::{
-    BodySnapshot, RodContactSnapshot, RodSnapshot, SnapshotError, WallContactSnapshot,
-    WallShapeSnapshot, WallSnapshot, WorldSnapshot, WORLD_SNAPSHOT_FORMAT, WORLD_SNAPSHOT_VERSION,
+    BodySnapshot, ExpectedRodSnapshot, RodContactSnapshot, RodSnapshot, SnapshotError,
+    WallContactSnapshot, WallShapeSnapshot, WallSnapshot, WorldSnapshot, WORLD_SNAPSHOT_FORMAT,
+    WORLD_SNAPSHOT_VERSION,
 };
 pub use impact::ImpactSpeed;
 
