@@ -263,7 +263,8 @@ pub fn run(ctx: &Ctx) -> CaseReport {
         ("Random packing of poured spherocylinders", "L/D", "volume fraction φ"),
         &lines,
     );
-    // six frictionless fractions, the random contact equation at L/D = 8, friction at L/D = 2 and the two moduli
+    // the four frictionless fractions with a reference (L/D 0 to 2), the random contact
+    // equation at L/D = 8, friction at L/D = 2 and the two moduli
     rep.require_gating_rows(GATING_ROWS, "validation/bulk_packing/results.csv");
     rep
 }
