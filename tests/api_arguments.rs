@@ -71,11 +71,11 @@ fn an_expected_kind_of_rod_must_be_a_rod_of_this_world() {
     for (bad, needle) in [
         (
             shape(-1.0, L),
-            "DemPipeline::expect_rods(shape.radius) = -1",
+            "DemPipeline::expect_rods(shape).radius = -1",
         ),
         (
             shape(R, f64::NAN),
-            "DemPipeline::expect_rods(shape.length) = NaN",
+            "DemPipeline::expect_rods(shape).length = NaN",
         ),
     ] {
         let e = w.expect_rods(bad, brass).unwrap_err().to_string();

@@ -180,7 +180,7 @@ fn other_versions_formats_and_stock_contacts_are_refused() {
         });
     let e = RodWorld::load(&s).err().unwrap().to_string();
     assert!(
-        e.contains("expected_rods[0]") && e.contains("shape.radius) = -1"),
+        e.contains("expected_rods[0]") && e.contains("shape).radius = -1"),
         "{e}"
     );
     let mut stock = incline();

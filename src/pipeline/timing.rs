@@ -75,14 +75,7 @@ impl DemPipeline {
     /// Errors: a radius that is not positive, a length that is negative or not finite, or a
     /// material not of this pipeline (the step would be judged on nothing real).
     pub fn expect_rods(&mut self, shape: RodShape, material: MaterialId) -> Result<(), DemError> {
-        error::positive("DemPipeline::expect_rods(shape.radius)", shape.radius)?;
-        if !(shape.length >= 0.0 && shape.length.is_finite()) {
-            return Err(DemError::argument(
-                "DemPipeline::expect_rods(shape.length)",
-                shape.length,
-                Problem::Negative,
-            ));
-        }
+        shape.validate("DemPipeline::expect_rods(shape)")?;
         self.check_material(material, "DemPipeline::expect_rods")?;
         self.expected_rods.push((shape, material));
         Ok(())

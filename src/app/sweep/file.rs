@@ -401,16 +401,16 @@ pub fn read_base(
     label: String,
 ) -> Result<BaseScene, SweepError> {
     let path = dir.join(file);
-    let json: Value = read_json(&path).map_err(|e| invalid(field, format!("= \"{file}\": {e}")))?;
-    // from the text, not the value: a value keeps only the last of a key given twice, which
-    // the scene refuses (a second "brass": "acrylic" would run acrylic rods)
-    let text = std::fs::read_to_string(&path).map_err(|source| SweepError::Io {
-        path: path.clone(),
-        source,
-    })?;
+    let text = std::fs::read_to_string(&path)
+        .map_err(|source| invalid(field, format!("= \"{file}\": {}: {source}", path.display())))?;
+    // checked as a scene from the text, not from the value: a value keeps only the last of a
+    // key given twice, which the scene refuses (a second "brass": "acrylic" would run
+    // acrylic rods)
     if let Err(e) = Scene::from_json(&text) {
         return Err(invalid(field, format!("= \"{file}\": not a scene: {e}")));
     }
+    let json: Value =
+        serde_json::from_str(&text).map_err(|e| invalid(field, format!("= \"{file}\": {e}")))?;
     Ok(BaseScene { label, path, json })
 }
 
