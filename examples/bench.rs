@@ -202,7 +202,7 @@ fn limit(w: &RodWorld) -> PhysicsWorld {
     p.integration_parameters = w.physics.integration_parameters;
     for (h, shape, mat) in w.dem.rods() {
         let rb = &w.physics.bodies[h.body];
-        let density = w.dem.materials().get(mat).density;
+        let density = w.dem.materials()[mat].density;
         let (ix, iz) = shape.principal_inertia(density);
         let mprops = rapier3d_f64::parry::mass_properties::MassProperties::new(
             Vector::ZERO,

@@ -63,7 +63,7 @@ impl PhysicsHooks for StockHooks<'_> {
         ) else {
             return;
         };
-        let props = self.materials.pair(a.material, b.material);
+        let props = self.materials.pair_of(a.material, b.material);
         if let Some(rigid) = context.rigid_mut() {
             *rigid.friction = props.friction;
             *rigid.restitution = props.restitution;

@@ -230,13 +230,19 @@ impl MaterialSet {
         self.names.iter().position(|n| n == name).map(MaterialId)
     }
 
-    /// The material of an id.
-    pub fn get(&self, id: MaterialId) -> &Material {
-        &self.materials[id.0]
+    /// The material of an id, or `None` if the id is not one of this set's (an id of
+    /// another set). `set[id]` is the same without the check.
+    pub fn get(&self, id: MaterialId) -> Option<&Material> {
+        self.materials.get(id.0)
     }
 
-    /// The name of an id.
-    pub fn name(&self, id: MaterialId) -> &str {
+    /// The name of an id, or `None` if the id is not one of this set's.
+    pub fn name(&self, id: MaterialId) -> Option<&str> {
+        self.names.get(id.0).map(String::as_str)
+    }
+
+    /// The name of an id known to be this set's (the ids its own pipeline stored).
+    pub(crate) fn name_of(&self, id: MaterialId) -> &str {
         &self.names[id.0]
     }
 
@@ -269,7 +275,7 @@ impl MaterialSet {
                 ));
             }
         }
-        props.validate(&format!("pairs.{}-{}", self.name(a), self.name(b)))?;
+        props.validate(&format!("pairs.{}-{}", self.name_of(a), self.name_of(b)))?;
         self.pairs.insert((a.0.min(b.0), a.0.max(b.0)), props);
         Ok(())
     }
@@ -297,8 +303,15 @@ impl MaterialSet {
         self.default_pair
     }
 
-    /// The friction and restitution of a pair.
-    pub fn pair(&self, a: MaterialId, b: MaterialId) -> PairProperties {
+    /// The friction and restitution of a pair: the pair's own if [`MaterialSet::set_pair`]
+    /// set them, else the default pair's; `None` if either id is not one of this set's (an id
+    /// of another set gets no default).
+    pub fn pair(&self, a: MaterialId, b: MaterialId) -> Option<PairProperties> {
+        (a.0 < self.len() && b.0 < self.len()).then(|| self.pair_of(a, b))
+    }
+
+    /// [`MaterialSet::pair`] of ids known to be this set's.
+    pub(crate) fn pair_of(&self, a: MaterialId, b: MaterialId) -> PairProperties {
         *self
             .pairs
             .get(&(a.0.min(b.0), a.0.max(b.0)))
@@ -314,8 +327,8 @@ impl MaterialSet {
         for i in 0..n {
             for j in 0..n {
                 let (a, b) = (MaterialId(i), MaterialId(j));
-                let props = self.pair(a, b);
-                let (ma, mb) = (self.get(a), self.get(b));
+                let props = self.pair_of(a, b);
+                let (ma, mb) = (&self[a], &self[b]);
                 // Calibrations depend on e alone: share them between pairs.
                 let key = (props.restitution.to_bits(), 0);
                 let (zeta, alpha) = *cache.entry(key).or_insert_with(|| {
@@ -346,5 +359,24 @@ impl MaterialSet {
             }
         }
         table
+    }
+}
+
+/// `set[id]`: the material of an id of this set, as rapier's sets index by handle.
+///
+/// # Panics
+/// If `id` is not one of this set's; [`MaterialSet::get`] returns `None` instead.
+impl std::ops::Index<MaterialId> for MaterialSet {
+    type Output = Material;
+
+    fn index(&self, id: MaterialId) -> &Material {
+        match self.materials.get(id.0) {
+            Some(material) => material,
+            None => panic!(
+                "MaterialId({}) is not a material of this set (it has {})",
+                id.0,
+                self.len()
+            ),
+        }
     }
 }

@@ -1,6 +1,6 @@
 //! The core API's bad arguments get errors that name the function, the argument and its
 //! value, never a panic, a hang or a silent nothing: a duration to advance by, a material id
-//! of another set, a rod handle of another world, the kind of rod a run expects.
+//! of another set (looked up: `None`), a rod handle of another world, the kind of rod a run expects.
 
 mod common;
 use common::*;
@@ -40,6 +40,22 @@ fn ids_and_handles_of_another_set_or_world_are_named_not_followed() {
     assert!(
         e.starts_with("MaterialSet::set_pair(a) = 1") && e.contains("not a material of this set"),
         "{e}"
+    );
+    // looking up an id of another set: nothing, rather than a panic or the default pair
+    let (acrylic, abs) = (paper.id("acrylic").unwrap(), paper.id("abs").unwrap());
+    let mut two = MaterialSet::new();
+    let only = two.insert("acrylic", Material::ACRYLIC).unwrap();
+    assert_eq!(two.get(only), Some(&Material::ACRYLIC));
+    assert_eq!(two.name(only), Some("acrylic"));
+    assert!(two.get(abs).is_none() && two.name(abs).is_none());
+    assert!(two.pair(only, abs).is_none() && two.pair(abs, only).is_none());
+    assert_eq!(two.pair(only, acrylic), Some(two.default_pair()));
+    assert_eq!(paper[abs], Material::ABS);
+    let indexed = std::panic::catch_unwind(|| two[abs]).unwrap_err();
+    let message = indexed.downcast_ref::<String>().unwrap();
+    assert_eq!(
+        message, "MaterialId(2) is not a material of this set (it has 1)",
+        "{message}"
     );
     // a rod of another world
     let (mut one, _, brass, _) = world(0.3, 0.6);

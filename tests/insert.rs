@@ -130,7 +130,7 @@ fn packed(ins: &Insertion) -> Vec<PackedRod> {
             axis: a.axis,
             radius: a.radius,
             length: 2.0 * a.half_length,
-            material: m.name(b.material).to_string(),
+            material: m.name(b.material).unwrap().to_string(),
             velocity: b.linvel,
             angular_velocity: b.angvel,
         })

@@ -351,7 +351,7 @@ fn kinetic_energy_matches_rapier() {
     // the translational part alone, by hand
     let m = RodShape::new(1e-3, 0.02)
         .unwrap()
-        .mass(world.dem.materials().get(brass).density);
+        .mass(world.dem.materials()[brass].density);
     let by_hand: f64 = (0..5)
         .map(|i| 0.5 * m * (0.01 * (i * i) as f64 + 0.04 + 0.09))
         .sum();
@@ -506,7 +506,7 @@ fn a_sink_removes_and_counts_the_rods_that_enter_it() {
     assert_eq!(sink.count as usize, fallen);
     let m = RodShape::new(1e-3, 4e-3)
         .unwrap()
-        .mass(world.dem.materials().get(brass).density);
+        .mass(world.dem.materials()[brass].density);
     assert!((sink.mass / (fallen as f64 * m) - 1.0).abs() < 1e-12);
     assert_eq!(world.dem.present_rods().count(), 10 - fallen);
     // the removed ones are the lowest, by index
@@ -707,7 +707,7 @@ fn a_plane_counter_counts_net_crossings_with_their_mass() {
     assert!(dt < 1e-4);
     let m = RodShape::new(1e-3, 0.0)
         .unwrap()
-        .mass(world.dem.materials().get(brass).density);
+        .mass(world.dem.materials()[brass].density);
     assert_eq!(counter.count, 1);
     assert!((counter.mass - m).abs() < 1e-15);
     assert_eq!(counter.sample(0.003).count, 1.0);

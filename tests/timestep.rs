@@ -41,7 +41,7 @@ fn world_of(rods: &[(f64, f64, &str)]) -> RodWorld {
 fn pair_time(world: &RodWorld, a: (f64, f64, &str), b: Option<(f64, f64, &str)>) -> f64 {
     let kind = |(r, l, m): (f64, f64, &str)| {
         let id = world.dem.materials().id(m).unwrap();
-        let density = world.dem.materials().get(id).density;
+        let density = world.dem.materials()[id].density;
         (
             BodyKind::rod(RodShape::new(r, l).unwrap(), density, false),
             id,

@@ -247,7 +247,7 @@ pub fn packing_from_world(world: &RodWorld) -> Vec<PackedRod> {
             axis: pose.rotation * Vector::Z,
             radius: shape.radius,
             length: shape.length,
-            material: world.dem.materials().name(mat).to_string(),
+            material: world.dem.materials().name_of(mat).to_string(),
             velocity: rb.linvel(),
             angular_velocity: rb.angvel(),
         });

@@ -97,7 +97,7 @@ impl Sink {
             if let Some(rb) = world.physics.bodies.get(h.body) {
                 if self.region.contains(rb.position().translation) {
                     self.doomed
-                        .push((h, shape.mass(world.dem.materials().get(mat).density)));
+                        .push((h, shape.mass(world.dem.materials()[mat].density)));
                 }
             }
         }

@@ -494,14 +494,20 @@ fn pattern_json(law: &rapier_rods::PatternLaw) -> Value {
     Value::Object(o)
 }
 
+/// Why a material id of the world's own time-step report is one of its materials.
+const REPORT_IDS: &str = "the time-step report names the world's own materials";
+
 fn laws_json(world: &RodWorld, report: &TimeStepReport, time_step: f64) -> Value {
     let materials = world.dem.materials();
     let pairs: Vec<Value> = report
         .pairs
         .iter()
         .map(|p| {
-            let (a, b) = (materials.get(p.rod_material), materials.get(p.other_material));
-            let restitution = materials.pair(p.rod_material, p.other_material).restitution;
+            let (a, b) = (&materials[p.rod_material], &materials[p.other_material]);
+            let restitution = materials
+                .pair(p.rod_material, p.other_material)
+                .expect(REPORT_IDS)
+                .restitution;
             let patterns: Map<String, Value> = p
                 .patterns
                 .iter()
@@ -540,10 +546,10 @@ fn print_laws(world: &RodWorld, report: &TimeStepReport, time_step: f64) {
         };
         println!(
             "{} rod (r = {} m, L = {} m) on {} {}:",
-            materials.name(p.rod_material),
+            materials.name(p.rod_material).expect(REPORT_IDS),
             p.rod_shape.radius,
             p.rod_shape.length,
-            materials.name(p.other_material),
+            materials.name(p.other_material).expect(REPORT_IDS),
             other
         );
         for l in &p.patterns {

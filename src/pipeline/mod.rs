@@ -334,7 +334,7 @@ impl DemPipeline {
     ) -> Result<RodHandle, DemError> {
         rod.check()?;
         self.check_material(rod.material, "RodBuilder")?;
-        let density = self.materials.get(rod.material).density;
+        let density = self.materials[rod.material].density;
         let body = bodies.insert(rod.body(density));
         let collider = if self.uses_proxies() {
             // a proxy until the rod nears one of the app's colliders (see `proxies`)

@@ -96,7 +96,7 @@ impl DemPipeline {
         wall_materials.dedup();
         let settings = self.settings;
         let body = |shape: RodShape, mat: MaterialId, fixed: bool| {
-            BodyKind::rod(shape, self.materials.get(mat).density, fixed)
+            BodyKind::rod(shape, self.materials[mat].density, fixed)
         };
         let timing = |c| PairTiming {
             constants: c,

@@ -522,8 +522,8 @@ impl RodWorld {
             version: WORLD_SNAPSHOT_VERSION,
             materials: (0..materials.len())
                 .map(|k| NamedMaterial {
-                    name: materials.name(MaterialId(k)).to_string(),
-                    material: *materials.get(MaterialId(k)),
+                    name: materials.name_of(MaterialId(k)).to_string(),
+                    material: materials[MaterialId(k)],
                 })
                 .collect(),
             pairs: materials

@@ -347,11 +347,11 @@ impl RodWorld {
         };
         let materials = self.dem.materials();
         let other = match (pair.other_shape, pair.other_fixed) {
-            (None, _) => format!("a wall of {}", materials.name(pair.other_material)),
+            (None, _) => format!("a wall of {}", materials.name_of(pair.other_material)),
             (Some(s), fixed) => format!(
                 "a{} rod of {} (r = {} m, L = {} m)",
                 if fixed { " fixed" } else { "" },
-                materials.name(pair.other_material),
+                materials.name_of(pair.other_material),
                 impact::num(s.radius),
                 impact::num(s.length)
             ),
@@ -359,7 +359,7 @@ impl RodWorld {
         let mut text = format!(
             "the {} contact of a rod of {} (r = {} m, L = {} m) with {other} lasts {} s",
             law.pattern.name(),
-            materials.name(pair.rod_material),
+            materials.name_of(pair.rod_material),
             impact::num(pair.rod_shape.radius),
             impact::num(pair.rod_shape.length),
             impact::num(law.shortest_time())

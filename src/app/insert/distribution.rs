@@ -462,7 +462,7 @@ impl RodsSpec {
     ) -> Result<RodDistribution, DemError> {
         let known = || {
             (0..materials.len())
-                .map(|i| materials.name(MaterialId(i)).to_string())
+                .map(|i| materials.name_of(MaterialId(i)).to_string())
                 .collect::<Vec<_>>()
                 .join(", ")
         };

@@ -94,7 +94,7 @@ impl PlaneCounter {
             let now: i8 = if d >= 0.0 { 1 } else { -1 };
             let before = self.side[h.index];
             if before != 0 && before != now {
-                let m = shape.mass(world.dem.materials().get(mat).density);
+                let m = shape.mass(world.dem.materials()[mat].density);
                 self.count += now as i64;
                 self.mass += now as f64 * m;
             }

@@ -58,7 +58,7 @@ pub fn rod_states(world: &RodWorld) -> Vec<RodState> {
         let Some(rb) = world.physics.bodies.get(h.body) else {
             continue;
         };
-        let density = world.dem.materials().get(mat).density;
+        let density = world.dem.materials()[mat].density;
         let pose = rb.position();
         out.push(RodState {
             index: h.index,

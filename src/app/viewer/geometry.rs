@@ -122,7 +122,7 @@ impl RunGeometry {
             .map(|(handle, shape, material)| RodRecord {
                 radius: shape.radius,
                 length: shape.length,
-                material: materials.name(material).to_string(),
+                material: materials.name_of(material).to_string(),
                 fixed: world
                     .physics
                     .bodies
@@ -136,7 +136,7 @@ impl RunGeometry {
             let Some(collider) = world.physics.colliders.get(handle.collider) else {
                 continue;
             };
-            let material = materials.name(material).to_string();
+            let material = materials.name_of(material).to_string();
             let pose = *collider.position();
             match collider.shape().as_typed_shape() {
                 TypedShape::HalfSpace(h) => walls.push(WallRecord::Plane {
