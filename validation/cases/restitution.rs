@@ -232,6 +232,9 @@ pub struct Outcome {
     pub k_seen: f64,
     /// The overlap (m) at which `k_seen` was read.
     pub overlap_seen: f64,
+    /// The line part's own constant in the same record: its force over the overlap, F_line/δ
+    /// (N/m), NaN for a point contact.
+    pub line_k_seen: f64,
     /// Steps in contact.
     pub contact_steps: usize,
     /// The time step (s).
@@ -246,6 +249,7 @@ pub fn impact(setup: Setup, v: f64, e: f64) -> Outcome {
     let mut trace = ImpactTrace::new(dt, s.world.time(), s.overlap());
     let (mut wrong, mut steps) = (0, 0);
     let (mut f_best, mut k_seen, mut overlap_seen) = (0.0f64, f64::NAN, f64::NAN);
+    let mut line_k_seen = f64::NAN;
     for _ in 0..5_000_000 {
         s.world.step();
         let t = s.world.time();
@@ -262,6 +266,11 @@ pub fn impact(setup: Setup, v: f64, e: f64) -> Outcome {
                 let p = if setup.hertz() { 1.5 } else { 1.0 };
                 k_seen = f_best / c.forces.overlap.powf(p);
                 overlap_seen = c.forces.overlap;
+                line_k_seen = if c.forces.contact_length > 0.0 {
+                    c.forces.line_force / c.forces.overlap
+                } else {
+                    f64::NAN
+                };
             }
         }
         if !s.world.contacts().is_empty() {
@@ -291,6 +300,7 @@ pub fn impact(setup: Setup, v: f64, e: f64) -> Outcome {
         wrong_pattern: wrong,
         k_seen,
         overlap_seen,
+        line_k_seen,
         contact_steps: steps,
         dt,
     }
@@ -362,6 +372,21 @@ pub fn run(ctx: &Ctx) -> CaseReport {
                 if e == 1.0 && v == speeds[0] {
                     // Lying flat, the rod's two ends add their own eq 9 contacts at the same
                     // depth (the model's wall contact, src/contact/geometry.rs).
+                    if !setup.hertz() {
+                        // the line part alone: eq 5 with eq 4's (eq 13's) constant, without
+                        // the ends the wall contact adds
+                        rep.push(
+                            Row::new(
+                                format!(
+                                    "{name}: the line part's own constant in the contact records, F_line/δ at peak (N/m)"
+                                ),
+                                o.line_k_seen,
+                                k,
+                                Check::Rel(1e-6),
+                            )
+                            .src(format!("{ksrc}, typed from the paper")),
+                        );
+                    }
                     let (k, ksrc) = if setup == Setup::CylinderWall {
                         let k9 = theory::eq9_k(theory::R, BRASS, ABS);
                         (
