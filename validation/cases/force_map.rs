@@ -191,20 +191,25 @@ fn refine(
     }
 }
 
-/// The paper's own largest junction ratio among the angles `thetas` (rad) above the parallel
-/// regime: eq 14 / eq 11 and eq 11 / eq 10 as printed (equal rods, one material; the
-/// material cancels).
-fn paper_junction_ratio(thetas: &[f64]) -> f64 {
+/// The paper's own largest junction ratio at angle `theta` (rad): eq 14 / eq 11 above the
+/// parallel regime, and eq 11 / eq 10, as printed (equal rods, one material; the material
+/// cancels).
+fn paper_junction_ratio(theta: f64) -> f64 {
     let m = BRASS;
     let (k10, k11) = (theory::eq10_k(R, m), theory::eq11_k(R, m));
-    thetas
-        .iter()
-        .filter(|&&t| t > 0.0)
-        .map(|&t| {
-            let k14 = theory::eq14_k(R, m, t);
-            (k14 / k11).max(k11 / k14)
-        })
-        .fold(k11 / k10, f64::max)
+    let crossed = if theta > 0.0 {
+        let k14 = theory::eq14_k(R, m, theta);
+        (k14 / k11).max(k11 / k14)
+    } else {
+        1.0
+    };
+    crossed.max(k11 / k10)
+}
+
+/// The bound on a jump of the paper's switches at angle `theta` (rad): 5% over the paper's
+/// own law ratio there.
+fn paper_bound(theta: f64) -> f64 {
+    1.05 * paper_junction_ratio(theta)
 }
 
 /// The total normal force (N) of a rod lying horizontally over the edge of a box: the box's top
@@ -405,6 +410,10 @@ pub fn run(ctx: &Ctx) -> CaseReport {
             let line_full = theory::eq13_k(2.0 * H, R, *m, theory::MAX_LINE_LOAD).0 * delta;
             for junctions in [Junctions::Blended, Junctions::Paper] {
                 let mut worst_u = (1.0f64, 0.0, 0.0);
+                // under the paper's switches: the jump furthest above its own angle's bound,
+                // (jump / bound, jump, θ), each angle judged against its bound
+                let judged = |ratio: f64, theta: f64| ratio / paper_bound(theta);
+                let mut worst_u_judged = (0.0f64, 1.0f64, 0.0);
                 let mut largest = 0.0f64;
                 // grid points where B overlaps A by δ and yet the crate gives no force: the
                 // worst jump of all (to zero), which the neighbour ratios below skip
@@ -414,6 +423,9 @@ pub fn run(ctx: &Ctx) -> CaseReport {
                     let (ratio, at) = worst_ratio(&f, 0.0, u_max, n_u, 1e-8);
                     if ratio > worst_u.0 {
                         worst_u = (ratio, at, theta);
+                    }
+                    if judged(ratio, theta) > worst_u_judged.0 {
+                        worst_u_judged = (judged(ratio, theta), ratio, theta);
                     }
                     for i in 0..=n_u {
                         let u = u_max * i as f64 / n_u as f64;
@@ -427,17 +439,24 @@ pub fn run(ctx: &Ctx) -> CaseReport {
                 // along θ, at offsets of full overlap, partial overlap, near and at end
                 // alignment and past it
                 let mut worst_t = (1.0f64, 0.0);
+                let mut worst_t_judged = (0.0f64, 1.0f64, 0.0);
                 for u in [0.0, H, 2.0 * H - 1e-5, 2.0 * H - 1e-7, 2.0 * H + 0.5 * R] {
                     let f = |t: f64| force(&c, junctions, u, t, delta);
                     // in log θ from 1e-7 rad to 90°, refined in relative steps of 1e-6
                     let g = |x: f64| f(x.exp());
                     let (ratio, at) = worst_ratio(&g, (1e-7f64).ln(), deg(90.0).ln(), 200, 1e-6);
-                    if ratio > worst_t.0 {
-                        worst_t = (ratio, at.exp());
-                    }
+                    let mut jumps = vec![(ratio, at.exp())];
                     let (f0, f1) = (f(0.0), f(1e-7));
-                    if f0 > 0.0 && f1 > 0.0 && (f0 / f1).max(f1 / f0) > worst_t.0 {
-                        worst_t = ((f0 / f1).max(f1 / f0), 0.0);
+                    if f0 > 0.0 && f1 > 0.0 {
+                        jumps.push(((f0 / f1).max(f1 / f0), 0.0));
+                    }
+                    for (ratio, theta) in jumps {
+                        if ratio > worst_t.0 {
+                            worst_t = (ratio, theta);
+                        }
+                        if judged(ratio, theta) > worst_t_judged.0 {
+                            worst_t_judged = (judged(ratio, theta), ratio, theta);
+                        }
                     }
                 }
                 let label = format!("{name}, δ = {delta:e} m, {junctions:?}");
@@ -470,16 +489,19 @@ pub fn run(ctx: &Ctx) -> CaseReport {
                         // the jumps are at most the paper's own law ratios at the angle where
                         // they occur (eq 14 against eq 11 where a crossing reaches a cap; the
                         // parallel switch jumps less)
-                        for (dir, (ratio, theta)) in [("u", (worst_u.0, worst_u.2)), ("θ", worst_t)]
+                        // every angle's worst jump is judged against that angle's bound;
+                        // the row shows the one furthest above (or least below) its own
+                        for (dir, (_, ratio, theta)) in
+                            [("u", worst_u_judged), ("θ", worst_t_judged)]
                         {
                             rep.push(
                                 Row::new(
                                     format!(
-                                        "{label}: largest jump along {dir} (at θ = {}°)",
+                                        "{label}: the jump along {dir} nearest its angle's bound (at θ = {}°)",
                                         num(theta.to_degrees())
                                     ),
                                     ratio,
-                                    1.05 * paper_junction_ratio(&[theta]),
+                                    paper_bound(theta),
                                     Check::AtMost,
                                 )
                                 .src(
