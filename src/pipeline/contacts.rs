@@ -242,6 +242,12 @@ impl ContactStage {
                         self.proxies.note(i, &ends, tolerance);
                     }
                     self.ends[i] = ends;
+                    if self.had_force[i] {
+                        // a rod with contacts a step ago most likely has some now: its
+                        // kinematics while its body is in cache (the others' at first use)
+                        self.kinematics[i] = kinematics(rb, self.previous_velocity[i]);
+                        self.kinematics_step[i] = self.step;
+                    }
                     self.velocity_now[i] = (rb.linvel(), rb.angvel());
                     self.movable[i] = rb.is_dynamic();
                     self.present[i] = true;
