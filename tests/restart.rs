@@ -119,8 +119,25 @@ fn a_run_of_t_resumed_for_t_writes_the_bytes_of_a_run_of_2t() {
         ]);
         let checkpoint = split.join("checkpoint.json");
         let first_part = rows(&split.join("trajectory.csv"));
+        // the wall time the checkpoint carries into the resumed run covers the first part's
+        // stepping (it is written after the stepping ends)
+        let wall = |file: &Path| -> f64 {
+            let text = std::fs::read_to_string(file).unwrap();
+            let v: serde_json::Value = serde_json::from_str(&text).unwrap();
+            v["wall_time_s"].as_f64().unwrap()
+        };
+        let (saved, first_wall) = (wall(&checkpoint), wall(&split.join("summary.json")));
+        assert!(
+            saved >= first_wall && first_wall > 0.0,
+            "checkpoint wall time {saved} s, first part {first_wall} s"
+        );
         ok(&["resume", &s(&checkpoint), "--duration", two_t, "--quiet"]);
         assert!(rows(&split.join("trajectory.csv")) > first_part);
+        let total_wall = wall(&split.join("summary.json"));
+        assert!(
+            total_wall > saved,
+            "resumed run's wall time {total_wall} s, its first part's {saved} s"
+        );
         let mut names = vec![
             "trajectory.csv",
             "contacts.csv",

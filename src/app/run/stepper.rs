@@ -44,7 +44,10 @@ pub(super) struct Run {
     total_steps: u64,
     checkpoint_steps: Option<u64>,
     resumed: bool,
+    /// Wall time (s) of the parts of the run before this one (a resumed run's checkpoint).
     wall_before: f64,
+    /// When this part started stepping, for the wall time a checkpoint records.
+    part_started: Option<Instant>,
     scene_warnings: Vec<String>,
     progress: bool,
     progress_group: Option<indicatif::MultiProgress>,
@@ -221,6 +224,7 @@ impl Run {
             checkpoint_steps,
             resumed: false,
             wall_before: 0.0,
+            part_started: None,
             scene_warnings: warnings,
             progress: options.progress,
             progress_group: options.progress_group.clone(),
@@ -309,6 +313,7 @@ impl Run {
             checkpoint_steps,
             resumed: true,
             wall_before: cp.wall_time_s,
+            part_started: None,
             scene_warnings: built.warnings,
             progress: options.progress,
             progress_group: options.progress_group.clone(),
@@ -328,7 +333,7 @@ impl Run {
             })?;
         }
         let bar = self.progress.then(|| self.progress_bar());
-        let started = Instant::now();
+        self.part_started = Some(Instant::now());
         let mut step = self.world.steps();
         if !self.resumed {
             self.sample(step, false).map_err(|e| self.fail(e))?;
@@ -355,7 +360,7 @@ impl Run {
                 }
             }
         }
-        let wall = self.wall_before + started.elapsed().as_secs_f64();
+        let wall = self.wall_so_far();
         if let Some(bar) = bar {
             bar.finish_and_clear();
         }
@@ -452,6 +457,11 @@ impl Run {
 
     /// Flushes every recorder and writes `checkpoint.json`: of the current state, or of
     /// `last_good`.
+    /// Wall time (s) of the whole run so far: the earlier parts' and this one's.
+    fn wall_so_far(&self) -> f64 {
+        self.wall_before + self.part_started.map_or(0.0, |t| t.elapsed().as_secs_f64())
+    }
+
     fn write_checkpoint(&mut self, last_good: Option<LastGood>) -> Result<PathBuf, RunError> {
         let dir = self
             .dir
@@ -478,7 +488,7 @@ impl Run {
             actions,
             recorders: states,
             guards,
-            wall_time_s: self.wall_before,
+            wall_time_s: self.wall_so_far(),
         };
         let path = dir.join(CHECKPOINT_FILE);
         checkpoint.write(&path)?;
