@@ -1,6 +1,7 @@
 //! An ordinary rapier app (its own sets and pipeline, a few stock cuboids on a floor) that
 //! gains rods in a few lines. The cuboids keep rapier's contacts; the rods touch the floor and
-//! each other with the paper's laws.
+//! each other with the paper's laws (one lying, one dropped on it, one across it, one on its
+//! end), and the example prints the contact patterns they met over the run.
 //!
 //! `cargo run --release --example embed`
 
@@ -47,23 +48,37 @@ fn main() -> Result<(), DemError> {
         dem.materials().id("abs").unwrap(),
     );
     dem.register_wall(floor_collider, &bodies, &mut colliders, abs)?; // the floor is ABS to the rods
-    for i in 0..4 {
-        let rod = RodBuilder::new(1.98e-3, 117.04e-3, brass)
-            .axis(Vector::X)
-            .translation(Vector::new(
-                0.0,
-                -0.1 + 0.01 * i as f64,
-                0.002 + 0.004 * i as f64,
-            ));
+                                                                      // one rod lying on the floor, one dropped on it off-centre (parallel, it rolls off), one
+                                                                      // across it (crossed cylinders) and one falling on its end (cap on the floor)
+    let r = 1.98e-3;
+    let placed = [
+        (Vector::X, Vector::new(0.0, -0.1, r + 1e-4)),
+        (Vector::X, Vector::new(0.01, -0.1 + 0.5 * r, 3.0 * r + 1e-3)),
+        (Vector::Y, Vector::new(0.03, -0.1, 5.0 * r + 2e-3)),
+        (
+            Vector::new(1.0, 0.0, 1.0).normalize(),
+            Vector::new(-0.1, -0.1, 0.05),
+        ),
+    ];
+    for (axis, at) in placed {
+        let rod = RodBuilder::new(r, 117.04e-3, brass)
+            .axis(axis)
+            .translation(at);
         dem.insert_rod(rod, &mut bodies, &mut colliders)?;
     }
-    dem.configure(&mut params, 2e-7).unwrap();
+    let dt = dem.time_step_report().time_step; // set by the stiffest contact
+    dem.configure(&mut params, dt)?;
 
-    // --- the app's loop, with one extra call and the DEM's hooks ---
-    let steps = 250_000; // 50 ms
+    // --- the app's loop, with one extra call before rapier's step ---
+    let steps = (0.08 / dt).ceil() as u64; // 80 ms
     let start = std::time::Instant::now();
+    // the steps each contact pattern was seen in, over the run
+    let mut seen = std::collections::BTreeMap::new();
     for _ in 0..steps {
         dem.apply_forces(&params, &mut bodies, &mut colliders, &narrow_phase);
+        for c in dem.contacts() {
+            *seen.entry(c.pattern().name()).or_insert(0u64) += 1;
+        }
         pipeline.step(
             gravity,
             &params,
@@ -76,12 +91,12 @@ fn main() -> Result<(), DemError> {
             &mut multibody_joints,
             &mut soft_bodies,
             &mut ccd,
-            &dem.hooks(),
+            &(), // the DEM's pairs never reach rapier (DEM_GROUP); no hooks needed
             &(),
         );
     }
     println!(
-        "{} steps of {} s in {:.2} s",
+        "{} steps of {:.3e} s in {:.2} s",
         steps,
         params.dt,
         start.elapsed().as_secs_f64()
@@ -101,10 +116,6 @@ fn main() -> Result<(), DemError> {
             bodies[h.body].linvel().length()
         );
     }
-    let mut counts = std::collections::BTreeMap::new();
-    for c in dem.contacts() {
-        *counts.entry(c.pattern().name()).or_insert(0) += 1;
-    }
-    println!("DEM contacts now: {counts:?}");
+    println!("DEM contact-steps by pattern over the run: {seen:?}");
     Ok(())
 }

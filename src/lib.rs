@@ -7,8 +7,11 @@
 //! Rapier supplies the bodies, capsule colliders, broad phase and integrator (symplectic Euler,
 //! quaternions, the gyroscopic term of Euler's equations, eq 2). This crate supplies the
 //! paper's compliant contact laws, one per contact pattern, applied as external forces before
-//! each step, and [`DemHooks`], which switches rapier's own constraint contacts off for the
-//! pairs the DEM handles while the rest of the app keeps stock rapier.
+//! each step. Rapier's own constraint contacts stay off for the pairs the DEM handles while
+//! the rest of the app keeps stock rapier: by default through collision groups (rods and DEM
+//! walls are in [`DEM_GROUP`], which rapier's broad phase never pairs with itself), or, on the
+//! first stage's path ([`CandidateSource::NarrowPhase`]), through [`DemHooks`], which must
+//! then be passed to rapier's step.
 //!
 //! | pattern | law | equations |
 //! |---|---|---|
@@ -25,19 +28,26 @@
 //! ## In an existing rapier app
 //! ```no_run
 //! use rapier_rods::prelude::*;
-//! # let mut world = PhysicsWorld::new();
+//! let mut world = PhysicsWorld::new();
+//! world.gravity = Vector::new(0.0, 0.0, -9.81); // rapier's default points along -y
 //! let mut dem = DemPipeline::new(MaterialSet::paper());
-//! let brass = dem.materials().id("brass").unwrap();
+//! let (brass, abs) = (dem.materials().id("brass").unwrap(), dem.materials().id("abs").unwrap());
+//! dem.insert_wall(WallBuilder::plane(Vector::ZERO, Vector::Z, abs),
+//!     &mut world.bodies, &mut world.colliders)?; // an ABS floor at z = 0
 //! dem.insert_rod(RodBuilder::new(1.98e-3, 117.04e-3, brass)
-//!     .translation(Vector::new(0.0, 0.0, 0.05)), &mut world.bodies, &mut world.colliders)?;
-//! dem.configure(&mut world.integration_parameters, 2e-7)?;
+//!     .translation(Vector::new(0.0, 0.0, 0.07)), &mut world.bodies, &mut world.colliders)?;
+//! // the step the stiffest contact of the scene calls for (insert the walls and rods first)
+//! let dt = dem.time_step_report().time_step;
+//! dem.configure(&mut world.integration_parameters, dt)?;
 //! for _ in 0..1000 {
 //!     dem.apply_forces(&world.integration_parameters, &mut world.bodies,
 //!         &mut world.colliders, &world.narrow_phase);
-//!     world.step_with_events(&dem.hooks(), &());
+//!     world.step_with_events(&(), &());
 //! }
 //! # Ok::<(), rapier_rods::DemError>(())
 //! ```
+//! The README's snippet does the same with rapier's sets spelled out and checks that the rod
+//! comes to rest; `examples/embed.rs` puts rods beside stock rapier bodies.
 //!
 //! ## Walls
 //! Half-spaces, cuboids and triangle meshes ([`WallBuilder::plane`], [`WallBuilder::cuboid`],
@@ -47,7 +57,9 @@
 //!
 //! ## Choices the paper leaves open
 //! Each is documented where it is made: effective mass and the tensile end in
-//! [`contact::damping`], the zero-slip friction in [`contact::friction`], the parallel/inclined
+//! [`contact::damping`], the tangential law (by default a Mindlin spring capped by Coulomb,
+//! [`contact::tangential`]; the paper's eq 7 with its zero-slip rule in [`contact::friction`]),
+//! rolling resistance about the rod's axis in [`contact::rolling`], the parallel/inclined
 //! switch in [`contact::geometry::rod_rod`], line/cap on a wall in
 //! [`contact::geometry::rod_wall`], the line-fit load range in [`contact::LineLaw`],
 //! densities in [`Material`], friction and restitution defaults in [`PairProperties`], the

@@ -102,3 +102,31 @@ fn an_expected_kind_of_rod_must_be_a_rod_of_this_world() {
     assert!(e.contains("is not a material of this pipeline"), "{e}");
     assert!(w.expect_rods(shape(R, L), brass).is_ok());
 }
+
+#[test]
+fn a_scene_with_nothing_to_touch_has_an_infinite_step_that_configure_explains() {
+    let mut dem = DemPipeline::new(MaterialSet::paper());
+    let brass = dem.materials().id("brass").unwrap();
+    let (mut bodies, mut colliders) = (RigidBodySet::new(), ColliderSet::new());
+    dem.insert_rod(RodBuilder::new(R, L, brass), &mut bodies, &mut colliders)
+        .unwrap();
+    let report = dem.time_step_report();
+    assert_eq!(report.time_step, f64::INFINITY, "one rod and no wall");
+    let mut params = IntegrationParameters::default();
+    let e = dem
+        .configure(&mut params, report.time_step)
+        .unwrap_err()
+        .to_string();
+    assert!(e.starts_with("DemPipeline::configure(dt) = inf"), "{e}");
+    assert!(e.contains("expect_rods"), "{e}");
+    // a second rod can touch the first: a finite step
+    dem.insert_rod(
+        RodBuilder::new(R, L, brass).translation(Vector::new(0.0, 0.0, 1.0)),
+        &mut bodies,
+        &mut colliders,
+    )
+    .unwrap();
+    let dt = dem.time_step_report().time_step;
+    assert!(dt.is_finite() && dt > 0.0, "{dt}");
+    dem.configure(&mut params, dt).unwrap();
+}

@@ -1,8 +1,10 @@
 //! [`DemPipeline`]: reads rod poses from rapier's sets, finds the DEM's contacts, applies the
 //! paper's contact forces to the bodies, and records every contact (unless told not to,
 //! [`DemPipeline::set_contact_records`]). Call
-//! [`DemPipeline::apply_forces`] before each `PhysicsPipeline::step`, and pass
-//! [`DemPipeline::hooks`] to that step.
+//! [`DemPipeline::apply_forces`] before each `PhysicsPipeline::step`; with
+//! [`CandidateSource::NarrowPhase`], also pass [`DemPipeline::hooks`] to that step (by
+//! default the collision groups below keep rapier off the DEM's pairs, and the hooks change
+//! nothing).
 //!
 //! **Where the pairs come from.** By default ([`CandidateSource::NeighborList`]) the DEM keeps
 //! its own neighbour list ([`crate::neighbors`]) and rapier never sees a DEM pair: rods and

@@ -177,8 +177,16 @@ impl DemPipeline {
     /// first).
     pub fn configure(&self, params: &mut IntegrationParameters, dt: f64) -> Result<(), DemError> {
         const ARGUMENT: &str = "DemPipeline::configure(dt)";
-        error::positive(ARGUMENT, dt)?;
         let limit = self.time_step_report().max_time_step;
+        if dt == f64::INFINITY && limit == f64::INFINITY {
+            // most likely `time_step_report().time_step` of a scene with nothing to touch
+            return Err(DemError::invalid(
+                ARGUMENT,
+                dt,
+                "no contact can happen yet, so the laws set no step (the report's step is                  infinite): insert the walls and rods first, declare the rods to come with                  DemPipeline::expect_rods, or give the step in seconds",
+            ));
+        }
+        error::positive(ARGUMENT, dt)?;
         if (dt > limit || dt.is_nan() || limit.is_nan()) && !limit.is_infinite() {
             return Err(DemError::argument(
                 ARGUMENT,

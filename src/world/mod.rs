@@ -26,9 +26,12 @@ use rapier3d_f64::pipeline::PhysicsWorld;
 pub struct TimeStepReport {
     /// Every pair of body kinds that can touch, with the laws of its patterns.
     pub pairs: Vec<PairLaws>,
-    /// Shortest contact duration (s).
+    /// Shortest contact duration (s); infinite when no contact can happen yet (one rod and
+    /// no wall, say: insert the walls first, or declare the rods to come with
+    /// [`crate::DemPipeline::expect_rods`]).
     pub shortest_contact: f64,
-    /// The step chosen: [`crate::timestep::DEFAULT_STEP_FRACTION`] of the shortest duration (s).
+    /// The step chosen: [`crate::timestep::DEFAULT_STEP_FRACTION`] of the shortest duration
+    /// (s); infinite, like it, when no contact can happen.
     pub time_step: f64,
     /// The longest step accepted: [`crate::timestep::MAX_STEP_FRACTION`] of it (s).
     pub max_time_step: f64,
