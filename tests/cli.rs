@@ -51,7 +51,44 @@ fn laws_json_has_the_documented_shape() {
     for (name, p) in rods["patterns"].as_object().unwrap() {
         assert!(p["contact_time"].as_f64().unwrap() > 0.0, "{name}");
         assert_eq!(p["restitution"].as_f64().unwrap(), 0.6, "{name}");
+        // the chute's pairs have the paper's eq 7 and no rolling resistance: no springs
+        assert!(
+            p["tangential_time"].is_null() && p["rolling_time"].is_null(),
+            "{name}"
+        );
     }
+}
+
+#[test]
+fn laws_lists_every_time_the_step_is_taken_from() {
+    // Mindlin springs (the default): their half periods count towards the step, and the
+    // shortest of all the listed times is the one the report gives
+    let out = cli()
+        .args(["laws", &scene("bulk_packing.json"), "--json"])
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let mut times = Vec::new();
+    for pair in v["pairs"].as_array().unwrap() {
+        for (name, p) in pair["patterns"].as_object().unwrap() {
+            let tangential = p["tangential_time"].as_f64();
+            assert!(tangential.is_some_and(|t| t > 0.0), "{name}: {p}");
+            times.push(p["contact_time"].as_f64().unwrap());
+            times.extend(tangential);
+            times.extend(p["rolling_time"].as_f64());
+        }
+    }
+    let listed = times.into_iter().fold(f64::INFINITY, f64::min);
+    let shortest = v["shortest_contact_time"].as_f64().unwrap();
+    assert_eq!(
+        listed, shortest,
+        "the report's shortest time is not among those listed"
+    );
 }
 
 #[test]

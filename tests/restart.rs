@@ -133,6 +133,19 @@ fn a_run_of_t_resumed_for_t_writes_the_bytes_of_a_run_of_2t() {
         );
         ok(&["resume", &s(&checkpoint), "--duration", two_t, "--quiet"]);
         assert!(rows(&split.join("trajectory.csv")) > first_part);
+        // (by the way) the energy growth is a fraction of the scene's starting energy: none
+        // for the pour, which starts empty (it used to print 2.7e304)
+        let text = std::fs::read_to_string(whole.join("summary.json")).unwrap();
+        let growth =
+            serde_json::from_str::<serde_json::Value>(&text).unwrap()["energy_growth"].clone();
+        if bulk.is_empty() {
+            assert!(
+                growth.as_f64().is_some_and(|g| (0.0..0.05).contains(&g)),
+                "{growth}"
+            );
+        } else {
+            assert!(growth.is_null(), "{growth}");
+        }
         let total_wall = wall(&split.join("summary.json"));
         assert!(
             total_wall > saved,

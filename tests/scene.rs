@@ -788,3 +788,55 @@ fn rotations_too_large_to_mean_an_orientation_are_refused() {
         .build()
         .is_ok());
 }
+
+/// A file the scene names that cannot be read is named by its field, once; so are a packing
+/// file's line and column, and an insertion given both a count and a volume fraction names
+/// both values as the scene wrote them.
+#[test]
+fn files_and_amounts_are_named_by_their_fields() {
+    let with = |key: &str, value: serde_json::Value| {
+        let mut v: serde_json::Value = serde_json::from_str(BASE).unwrap();
+        v[key] = value;
+        Scene::from_json(&v.to_string()).unwrap()
+    };
+    let built = |s: Scene| s.build().err().expect("scene built").to_string();
+    let missing = "/nonexistent/dir/part";
+    let m = built(with(
+        "walls",
+        serde_json::json!([{ "stl": { "path": format!("{missing}.stl") }, "material": "abs" }]),
+    ));
+    assert!(
+        m.starts_with(&format!("walls[0].stl.path = {missing}.stl: ")),
+        "{m}"
+    );
+    let m = built(with(
+        "packing",
+        serde_json::json!({ "read": format!("{missing}.csv") }),
+    ));
+    assert!(
+        m.starts_with(&format!("packing.read = {missing}.csv: cannot read: ")),
+        "{m}"
+    );
+    assert_eq!(m.matches(missing).count(), 1, "{m}");
+    let csv = std::env::temp_dir().join("rapier-rods-scene-test-bad-packing.csv");
+    std::fs::write(&csv, "x,y\n1,2\n").unwrap();
+    let m = built(with(
+        "packing",
+        serde_json::json!({ "read": csv.to_str().unwrap() }),
+    ));
+    assert!(m.ends_with(": line 1, column z: missing column"), "{m}");
+    let m = built(with(
+        "insert",
+        serde_json::json!([{
+            "region": { "box": { "min": [0.4, -0.1, 0.01], "max": [0.5, 0.1, 0.05] } },
+            "count": 30, "volume_fraction": 0.1,
+            "rods": { "radius": 1e-3, "length": 0.01, "material": "brass" } }]),
+    ));
+    assert_contains(
+        &m,
+        &[
+            "insert[0].count = 30 with volume_fraction = 0.1",
+            "exactly one",
+        ],
+    );
+}

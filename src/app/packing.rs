@@ -39,10 +39,7 @@ pub struct PackedRod {
 
 /// A packing file that cannot be read: the file, the line (1-based, the header is line 1),
 /// the column and what is wrong.
-#[derive(Debug, thiserror::Error)]
-#[error("{}{}{}: {message}", path.as_ref().map(|p| format!("{}: ", p.display())).unwrap_or_default(),
-    line.map(|l| format!("line {l}")).unwrap_or_default(),
-    column.as_ref().map(|c| format!(", column {c}")).unwrap_or_default())]
+#[derive(Debug)]
 pub struct PackingError {
     /// The file.
     pub path: Option<PathBuf>,
@@ -53,6 +50,28 @@ pub struct PackingError {
     /// What is wrong.
     pub message: String,
 }
+
+/// `file, line 3, column radius: message`, each part of the place only when known.
+impl std::fmt::Display for PackingError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let mut place = Vec::new();
+        if let Some(p) = &self.path {
+            place.push(p.display().to_string());
+        }
+        if let Some(l) = self.line {
+            place.push(format!("line {l}"));
+        }
+        if let Some(c) = &self.column {
+            place.push(format!("column {c}"));
+        }
+        if !place.is_empty() {
+            write!(f, "{}: ", place.join(", "))?;
+        }
+        f.write_str(&self.message)
+    }
+}
+
+impl std::error::Error for PackingError {}
 
 const REQUIRED: [&str; 9] = [
     "x", "y", "z", "ax", "ay", "az", "radius", "length", "material",

@@ -481,6 +481,9 @@ fn pattern_json(law: &rapier_rods::PatternLaw) -> Value {
         o.insert("c".into(), json!(law.damping));
     }
     o.insert("contact_time".into(), json!(law.contact_time));
+    // the springs' half periods count towards the step as the contact does
+    o.insert("tangential_time".into(), json!(law.tangential_time));
+    o.insert("rolling_time".into(), json!(law.rolling_time));
     if let Some(d) = law.inclined {
         let k_at: Map<String, Value> = d
             .k_at_deg
@@ -566,6 +569,16 @@ fn print_laws(world: &RodWorld, report: &TimeStepReport, time_step: f64) {
                 l.mass,
                 l.contact_time
             );
+            let springs: Vec<String> = [
+                ("tangential", l.tangential_time),
+                ("rolling", l.rolling_time),
+            ]
+            .into_iter()
+            .filter_map(|(name, t)| t.map(|t| format!("{name} spring half period {t:.3e} s")))
+            .collect();
+            if !springs.is_empty() {
+                println!("  {:<20} {}", "", springs.join(", "));
+            }
             if let Some(d) = l.inclined {
                 let ks: Vec<String> = d
                     .k_at_deg
@@ -583,7 +596,7 @@ fn print_laws(world: &RodWorld, report: &TimeStepReport, time_step: f64) {
         }
     }
     println!(
-        "shortest contact {:.3e} s; time step {:.3e} s (limit {:.3e} s)",
+        "shortest contact or spring half period {:.3e} s; time step {:.3e} s (limit {:.3e} s)",
         report.shortest_contact, time_step, report.max_time_step
     );
 }

@@ -206,11 +206,16 @@ impl InsertSpec {
                 ))
             }
             _ => {
+                // both given, or neither: name what was given, as the scene spells it
+                let given = match (self.count, self.volume_fraction) {
+                    (Some(c), Some(f)) => format!("{c} with volume_fraction = {f}"),
+                    _ => "absent, and so is volume_fraction".to_string(),
+                };
                 return Err(DemError::invalid(
                     format!("{what}.count"),
-                    format!("{:?}", self.count),
+                    given,
                     "give exactly one of count and volume_fraction",
-                ))
+                ));
             }
         };
         let (region, clearance, max_attempts) =

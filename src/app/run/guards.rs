@@ -169,6 +169,12 @@ pub struct GuardState {
 }
 
 impl GuardState {
+    /// Whether the scene started with energy to scale the growth by (a pour into an empty
+    /// box starts with none: its growth is then meaningless).
+    pub fn has_energy_scale(&self) -> bool {
+        self.energy_scale > f64::MIN_POSITIVE
+    }
+
     /// The state at the start of a run: energy scale from the initial state.
     pub fn start(world: &RodWorld) -> Self {
         let e = energy(world);

@@ -129,8 +129,9 @@ pub struct RunSummary {
     /// The same as a fraction of the smaller radius of the two bodies.
     pub largest_overlap_fraction: f64,
     /// Largest rise of the energy above its lowest sampled value, as a fraction of the
-    /// scene's energy scale (see [`guards`]).
-    pub energy_growth: f64,
+    /// scene's energy scale (see [`guards`]); `None` (`null`) when the scene starts with no
+    /// energy to scale by (a pour into an empty box).
+    pub energy_growth: Option<f64>,
     /// Contact-steps per pattern (a contact active for n steps counts n); under rapier's
     /// contacts, manifolds with points, under `rapier`.
     pub contact_counts: BTreeMap<String, u64>,

@@ -554,7 +554,7 @@ impl Run {
         s.energy_end = energy(&self.world);
         s.energy_max = g.energy_max;
         s.largest_overlap_fraction = g.overlap_fraction;
-        s.energy_growth = g.energy_growth;
+        s.energy_growth = g.has_energy_scale().then_some(g.energy_growth);
         s.checkpoint = self.checkpoint.clone();
         s.guards = self.guards.spec;
         // the scene's warnings first, then those the recorders added as they closed

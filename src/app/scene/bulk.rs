@@ -92,8 +92,10 @@ impl Scene {
             fixed: Vec::new(),
         };
         if let Some(path) = self.packing.as_ref().and_then(|p| p.read.as_ref()) {
-            let rods = read_packing(Path::new(path))
-                .map_err(|e| DemError::file(path.as_str(), e.to_string()))?;
+            let rods = read_packing(Path::new(path)).map_err(|mut e| {
+                e.path = None; // named by the field instead
+                DemError::file(format!("packing.read = {path}"), e.to_string())
+            })?;
             for b in packing_builders(&rods, world.dem.materials())? {
                 out.handles.push(world.insert_rod(b)?);
                 out.fixed.push(false);

@@ -352,7 +352,13 @@ impl WallSpec {
                 Some(b) if path.is_relative() => b.join(path),
                 _ => path.to_path_buf(),
             };
-            let mesh = WallMesh::read_stl(&full, s.scale)?;
+            // the file's errors name the scene field that gave it
+            let mesh = WallMesh::read_stl(&full, s.scale).map_err(|e| match e {
+                DemError::File { reason, .. } => {
+                    DemError::file(format!("{what}.stl.path = {}", s.path), reason)
+                }
+                other => other,
+            })?;
             let sides = if s.one_sided {
                 MeshSides::OneSided
             } else {
