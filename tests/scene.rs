@@ -799,7 +799,10 @@ fn files_and_amounts_are_named_by_their_fields() {
         v[key] = value;
         Scene::from_json(&v.to_string()).unwrap()
     };
-    let built = |s: Scene| s.build().err().expect("scene built").to_string();
+    let built = |s: Scene| match s.build() {
+        Ok(_) => panic!("scene built, expected an error"),
+        Err(e) => e.to_string(),
+    };
     let missing = "/nonexistent/dir/part";
     let m = built(with(
         "walls",
