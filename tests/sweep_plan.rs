@@ -232,6 +232,19 @@ fn perturbations_and_sets_are_named_when_refused() {
     )
     .unwrap_err();
     assert!(err.contains("design.sobol.seed = -1"), "{err}");
+    // a metric of a column the runs never write: refused before anything runs (it used to
+    // run every variant and leave every metric cell blank)
+    let err = expand(
+        "metric_column",
+        json!({ "base": base(), "metrics": [{ "name": "x", "rod": 0, "column": "xx_m", "at": 0.01 }] }),
+    )
+    .unwrap_err();
+    assert!(
+        err.contains("metrics[0].column = \"xx_m\"") && err.contains("x_m, y_m"),
+        "{err}"
+    );
+    let good = json!({ "base": base(), "metrics": [{ "name": "x", "rod": 0, "column": "x_m", "at": 0.01 }] });
+    assert!(expand("metric_column_good", good).is_ok());
 }
 
 /// Plans that could only exhaust the memory are refused, naming the count, before any

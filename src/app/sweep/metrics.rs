@@ -77,9 +77,19 @@ pub enum MetricKind {
 }
 
 impl Metric {
-    /// Checks the metric against a variant's scene: the rod exists, the time is within the
-    /// run.
+    /// Checks the metric against a variant's scene: the column is one the run's
+    /// `trajectory.csv` has, the rod exists, the time is within the run.
     pub fn check(&self, scene: &Scene) -> Result<(), String> {
+        if let Some(column) = self.column() {
+            let header = crate::app::output::TRAJECTORY_HEADER;
+            if !header.contains(&column) {
+                return Err(format!(
+                    "{}.column = \"{column}\": not a column of a run's trajectory.csv ({})",
+                    self.field,
+                    header.join(", ")
+                ));
+            }
+        }
         let rod = match &self.kind {
             MetricKind::Summary(_) => return Ok(()),
             MetricKind::At { rod, time, .. } => {
