@@ -11,10 +11,10 @@ fn scene(name: &str) -> String {
     format!("{}/scenes/{name}", env!("CARGO_MANIFEST_DIR"))
 }
 
-#[test]
-fn laws_json_has_the_documented_shape() {
+/// `rapier-rods laws SCENE --json` of a shipped scene, parsed; it must succeed.
+fn laws_json(name: &str) -> serde_json::Value {
     let out = cli()
-        .args(["laws", &scene("chute_brass_a.json"), "--json"])
+        .args(["laws", &scene(name), "--json"])
         .output()
         .unwrap();
     assert!(
@@ -22,7 +22,12 @@ fn laws_json_has_the_documented_shape() {
         "{}",
         String::from_utf8_lossy(&out.stderr)
     );
-    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    serde_json::from_slice(&out.stdout).unwrap()
+}
+
+#[test]
+fn laws_json_has_the_documented_shape() {
+    let v = laws_json("chute_brass_a.json");
     let dt = v["time_step"].as_f64().unwrap();
     assert!(dt > 0.0 && dt < 1e-5);
     let pairs = v["pairs"].as_array().unwrap();
@@ -63,16 +68,7 @@ fn laws_json_has_the_documented_shape() {
 fn laws_lists_every_time_the_step_is_taken_from() {
     // Mindlin springs (the default): their half periods count towards the step, and the
     // shortest of all the listed times is the one the report gives
-    let out = cli()
-        .args(["laws", &scene("bulk_packing.json"), "--json"])
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let v = laws_json("bulk_packing.json");
     let mut times = Vec::new();
     for pair in v["pairs"].as_array().unwrap() {
         for (name, p) in pair["patterns"].as_object().unwrap() {
