@@ -245,6 +245,16 @@ fn perturbations_and_sets_are_named_when_refused() {
     );
     let good = json!({ "base": base(), "metrics": [{ "name": "x", "rod": 0, "column": "x_m", "at": 0.01 }] });
     assert!(expand("metric_column_good", good).is_ok());
+    // a variant whose run its own step cap would refuse: refused now, not at run time
+    let err = expand(
+        "step_cap",
+        json!({ "base": base(), "set": [{ "pointer": "/guards", "value": { "max_steps": 10 } }] }),
+    )
+    .unwrap_err();
+    assert!(
+        err.contains("v0000") && err.contains("above its cap guards.max_steps = 1.000e1"),
+        "{err}"
+    );
 }
 
 /// Plans that could only exhaust the memory are refused, naming the count, before any

@@ -344,8 +344,8 @@ impl Plan {
         }
         // Checking a scene builds its world (the time step depends on the bodies): the costly
         // part, done on every core. The first refusal in id order is reported.
-        let checks = in_parallel(&scenes, |scene| scene.validate().err());
-        if let Some((k, e)) = checks
+        let checks = in_parallel(&scenes, check_variant);
+        if let Some((k, message)) = checks
             .into_iter()
             .enumerate()
             .find_map(|(k, e)| e.map(|e| (k, e)))
@@ -353,7 +353,7 @@ impl Plan {
             return Err(SweepError::Variant {
                 id: variants[k].id.clone(),
                 params: described[k].clone(),
-                message: format!("the scene is invalid: {e}"),
+                message,
             });
         }
         Ok(Plan {
@@ -363,4 +363,23 @@ impl Plan {
             variants,
         })
     }
+}
+
+/// What would stop a variant's run before its first step, if anything: a scene that does not
+/// build, or more steps than its step cap (`guards.max_steps`) allows, as `rapier-rods run`
+/// judges them.
+fn check_variant(scene: &Scene) -> Option<String> {
+    let built = match scene.build() {
+        Ok(built) => built,
+        Err(e) => return Some(format!("the scene is invalid: {e}")),
+    };
+    let cap = scene.guards.unwrap_or_default().max_steps;
+    let steps = (scene.duration / built.time_step).ceil();
+    (steps > cap || steps.is_nan()).then(|| {
+        format!(
+            "the run needs {steps:.3e} steps of {:.3e} s, above its cap guards.max_steps = \
+             {cap:.3e}: raise the cap or shorten the duration",
+            built.time_step
+        )
+    })
 }
