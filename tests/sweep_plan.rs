@@ -252,7 +252,7 @@ fn perturbations_and_sets_are_named_when_refused() {
     )
     .unwrap_err();
     assert!(
-        err.contains("v0000") && err.contains("above its cap guards.max_steps = 1.000e1"),
+        err.contains("v0000") && err.contains("more than the cap of 1.000e1"),
         "{err}"
     );
 }

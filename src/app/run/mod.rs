@@ -20,6 +20,7 @@ pub mod recorders;
 mod registry;
 pub mod signal;
 mod stepper;
+pub(crate) use stepper::step_count;
 
 pub use action::Action;
 pub use checkpoint::{

@@ -97,8 +97,9 @@ fn guard_spec(scene: &Scene, max_steps: Option<f64>) -> Result<GuardSpec, RunErr
     Ok(spec)
 }
 
-/// Steps to reach `duration` at `dt`, refused above the cap.
-fn step_count(duration: f64, dt: f64, cap: f64) -> Result<u64, RunError> {
+/// Steps to reach `duration` at `dt`, refused above the cap (a sweep checks its variants
+/// with it before it runs them).
+pub(crate) fn step_count(duration: f64, dt: f64, cap: f64) -> Result<u64, RunError> {
     let steps = (duration / dt).ceil();
     if steps > cap || steps.is_nan() {
         return Err(RunError::TooManySteps {

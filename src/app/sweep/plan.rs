@@ -366,20 +366,15 @@ impl Plan {
 }
 
 /// What would stop a variant's run before its first step, if anything: a scene that does not
-/// build, or more steps than its step cap (`guards.max_steps`) allows, as `rapier-rods run`
-/// judges them.
+/// build, or more steps than its step cap (`guards.max_steps`) allows, judged as
+/// `rapier-rods run` judges them.
 fn check_variant(scene: &Scene) -> Option<String> {
     let built = match scene.build() {
         Ok(built) => built,
         Err(e) => return Some(format!("the scene is invalid: {e}")),
     };
     let cap = scene.guards.unwrap_or_default().max_steps;
-    let steps = (scene.duration / built.time_step).ceil();
-    (steps > cap || steps.is_nan()).then(|| {
-        format!(
-            "the run needs {steps:.3e} steps of {:.3e} s, above its cap guards.max_steps = \
-             {cap:.3e}: raise the cap or shorten the duration",
-            built.time_step
-        )
-    })
+    crate::app::run::step_count(scene.duration, built.time_step, cap)
+        .err()
+        .map(|e| e.to_string())
 }
