@@ -29,8 +29,9 @@ fn momenta(w: &RodWorld, rods: &[RodHandle], origin: Vector) -> (Vector, Vector)
     (p, l)
 }
 
-/// The spin angular momentum of one rod (kg m²/s), to show that the contact exchanged some.
-fn spin_of(w: &RodWorld, rod: RodHandle, origin: Vector) -> Vector {
+/// One rod's angular momentum about `origin` (kg m²/s), orbital and spin: what it gains or
+/// loses shows that the contact exchanged some.
+fn angular_momentum_of(w: &RodWorld, rod: RodHandle, origin: Vector) -> Vector {
     momenta(w, &[rod], origin).1
 }
 
@@ -43,8 +44,7 @@ struct Collision {
 
 /// Runs one collision to separation; returns (|Δp|/|p|, |ΔL|/|L exchanged|, patterns seen).
 fn collide(c: Collision, props: PairProperties) -> (f64, f64, Vec<ContactPattern>) {
-    let (w, ..) = world(props.friction, props.restitution);
-    let mut materials = w.dem.materials().clone();
+    let mut materials = MaterialSet::paper();
     materials.set_default_pair(props).unwrap();
     let mut w = RodWorld::new(materials);
     w.set_gravity(Vector::ZERO).unwrap();
@@ -56,7 +56,7 @@ fn collide(c: Collision, props: PairProperties) -> (f64, f64, Vec<ContactPattern
         (ra.mass_properties().world_com * ma + rb.mass_properties().world_com * mb) / (ma + mb)
     };
     let (p0, l0) = momenta(&w, &rods, origin);
-    let spin_a0 = spin_of(&w, rods[0], origin);
+    let l_a0 = angular_momentum_of(&w, rods[0], origin);
     let mut patterns = Vec::new();
     let mut touched = false;
     for _ in 0..2_000_000 {
@@ -81,7 +81,7 @@ fn collide(c: Collision, props: PairProperties) -> (f64, f64, Vec<ContactPattern
     );
     let (p1, l1) = momenta(&w, &rods, origin);
     // the angular momentum rod A gained or lost: the scale of what a wrong torque would break
-    let exchanged = (spin_of(&w, rods[0], origin) - spin_a0).length();
+    let exchanged = (angular_momentum_of(&w, rods[0], origin) - l_a0).length();
     assert!(
         exchanged > 1e-3 * l0.length(),
         "{}: the contact exchanged no angular momentum ({exchanged:e} of {:e})",
