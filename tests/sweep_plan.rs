@@ -11,10 +11,13 @@ fn root() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
 }
 
-/// Writes `sweep` into a fresh folder and expands it.
+/// Writes `sweep` into a fresh folder and expands it. The folder is unique to the call: tests run
+/// in parallel and two of them may expand plans of the same name.
 fn expand(name: &str, sweep: Value) -> Result<Plan, String> {
-    let dir =
-        std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join(format!("rapier-rods-plan-{name}"));
+    static CALLS: std::sync::atomic::AtomicUsize = std::sync::atomic::AtomicUsize::new(0);
+    let call = CALLS.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+    let dir = std::path::Path::new(env!("CARGO_TARGET_TMPDIR"))
+        .join(format!("rapier-rods-plan-{name}-{call}"));
     std::fs::create_dir_all(&dir).unwrap();
     let path = dir.join("sweep.json");
     std::fs::write(&path, sweep.to_string()).unwrap();
