@@ -1,6 +1,7 @@
-//! `rapier-rods view`: the page is self-contained and holds the trajectory's numbers, bad run
-//! folders get errors naming the file, and (with Chromium) the rods are drawn where the
-//! trajectory says.
+//! `rapier-rods view`: the page is self-contained and holds the trajectory's numbers, rods that
+//! come and go are absent where the trajectory lacks them, bad run folders get errors naming
+//! the file, and (with Chromium) the rods are drawn where the trajectory says and nowhere
+//! else.
 
 use rapier_rods::app::viewer::{self, ViewerError, ViewerOptions};
 use std::path::{Path, PathBuf};
@@ -36,6 +37,50 @@ fn run_chute(dir: &Path, duration: f64) -> PathBuf {
     let status = cli()
         .args(["run", scene, "--quiet", "--duration", &duration.to_string()])
         .arg("--out")
+        .arg(&out)
+        .output()
+        .expect("start rapier-rods");
+    assert!(
+        status.status.success(),
+        "{}",
+        String::from_utf8_lossy(&status.stderr)
+    );
+    out
+}
+
+/// Runs a scene whose rods come and go into `dir/run`: rod 0 lies on the floor throughout,
+/// rod 1 falls into a sink above the floor (removed near 0.055 s), and a pour adds two rods,
+/// from 0.03 s.
+fn run_comings_and_goings(dir: &Path) -> PathBuf {
+    let scene = serde_json::json!({
+        "name": "rods poured in and taken out",
+        "materials": { "brass": "brass", "abs": "abs" },
+        "pairs": { "default": { "friction": 0.3, "restitution": 0.6, "tangential": "coulomb" } },
+        "gravity": [0, 0, -9.81],
+        "walls": [ { "point": [0, 0, 0], "normal": [0, 0, 1], "material": "abs" } ],
+        "defaults": { "radius": 0.00198, "length": 0.11704, "material": "brass" },
+        "rods": [
+            { "position": [0.0, 0.0, 0.00198], "axis": [1, 0, 0] },
+            { "position": [0.3, 0.0, 0.03], "axis": [0, 1, 0] }
+        ],
+        "pour": [ {
+            "region": { "box": { "min": [-0.25, -0.05, 0.02], "max": [-0.15, 0.05, 0.03] } },
+            "rods": { "radius": 0.00198, "length": 0.11704, "material": "brass" },
+            "rate": 100, "start": 0.03, "end": 0.05, "seed": 3
+        } ],
+        "sinks": [ { "region": { "box": { "min": [0.2, -0.1, 0.0], "max": [0.4, 0.1, 0.015] } } } ],
+        "time_step": "auto",
+        "duration": 0.08,
+        "output": { "sample_interval": 0.005 }
+    });
+    std::fs::create_dir_all(dir).unwrap();
+    let path = dir.join("scene.json");
+    std::fs::write(&path, scene.to_string()).unwrap();
+    let out = dir.join("run");
+    let status = cli()
+        .arg("run")
+        .arg(&path)
+        .args(["--quiet", "--out"])
         .arg(&out)
         .output()
         .expect("start rapier-rods");
@@ -204,6 +249,40 @@ fn the_page_is_self_contained_and_holds_the_trajectory() {
         .collect();
     names.retain(|n| n.contains(".tmp"));
     assert!(names.is_empty(), "temporaries left: {names:?}");
+}
+
+#[test]
+fn rods_that_come_and_go_are_absent_from_the_frames_that_lack_them() {
+    let tmp = TempDir::new("come-go");
+    let run = run_comings_and_goings(&tmp.0);
+    viewer::view(&run, &ViewerOptions::default()).unwrap();
+    let data = data_block(&std::fs::read_to_string(run.join("viewer.html")).unwrap());
+    let frames = &data["frames"];
+    let rods = frames["rods"].as_u64().unwrap() as usize;
+    assert_eq!(rods, 4, "two placed, two poured");
+    let time: Vec<f64> = unbase64(frames["time"].as_str().unwrap())
+        .chunks(8)
+        .map(|b| f64::from_le_bytes(b.try_into().unwrap()))
+        .collect();
+    let quaternion: Vec<i16> = unbase64(frames["quaternion"].as_str().unwrap())
+        .chunks(2)
+        .map(|b| i16::from_le_bytes(b.try_into().unwrap()))
+        .collect();
+    // which entries the trajectory has rows for, read from the file itself
+    let mut has_row = vec![false; time.len() * rods];
+    for row in trajectory_rows(&run) {
+        let frame = time.iter().position(|&t| t == row[0]).unwrap();
+        has_row[frame * rods + row[1] as usize] = true;
+    }
+    for (k, &row) in has_row.iter().enumerate() {
+        let zero = quaternion[4 * k..4 * k + 4].iter().all(|&c| c == 0);
+        assert_eq!(zero, !row, "frame {}, rod {}", k / rods, k % rods);
+    }
+    // the run did what the scene says: rod 1 leaves, rods 2 and 3 arrive
+    let present = |frame: usize, rod: usize| has_row[frame * rods + rod];
+    let last = time.len() - 1;
+    assert!(present(0, 0) && present(0, 1) && !present(0, 2) && !present(0, 3));
+    assert!(present(last, 0) && !present(last, 1) && present(last, 2) && present(last, 3));
 }
 
 #[test]
@@ -404,11 +483,19 @@ fn chromium_draws_the_rods_where_the_trajectory_says() {
     let tmp = TempDir::new("browser");
     // Long enough for the sliders to move off their starting places by more than a diameter.
     let run = run_chute(&tmp.0, 0.1);
-    viewer::view(&run, &ViewerOptions::default()).unwrap();
+    check_in_browser(&check, &run);
+    // and a run whose rods come (a pour) and go (a sink): hidden where they are absent
+    let run = run_comings_and_goings(&tmp.0.join("come-go"));
+    check_in_browser(&check, &run);
+}
+
+/// Writes the page of `run` and has `check_viewer.mjs` look at it in Chromium.
+fn check_in_browser(check: &Path, run: &Path) {
+    viewer::view(run, &ViewerOptions::default()).unwrap();
     let out = Command::new("node")
         .arg(check.join("check_viewer.mjs"))
-        .arg(&run)
-        .current_dir(&check)
+        .arg(run)
+        .current_dir(check)
         .output()
         .unwrap();
     let stdout = String::from_utf8_lossy(&out.stdout);

@@ -10,7 +10,9 @@
 // its camera, and what colour a rod should have. For a few frames and every rod it puts the
 // camera over the rod, takes a screenshot, and reads pixels: on the rod's axis (its colour),
 // beside it (not its colour: the surface), where the rod was at the start (no longer there);
-// then, from far away, around the walls (the background colour) and on them (drawn).
+// then, from far away, around the walls (the background colour) and on them (drawn). A rod
+// that a frame lacks (not yet poured in, or gone through a sink) must be hidden there: the page
+// says so, and where it last was, it is no longer drawn.
 // Chromium: $CHROMIUM or /usr/bin/chromium. Exit status 1 on any failed check.
 
 import { chromium } from 'playwright-core';
@@ -93,7 +95,7 @@ const firstPlane = geometry.walls.find((w) => w.kind === 'plane');
 const down = firstPlane ? firstPlane.normal : norm(g) > 0 ? scale(unit(g), -1) : [0, 0, 1];
 
 const failures = [];
-const counts = { onRod: 0, besideRod: 0, leftBehind: 0, background: 0, wall: 0, material: 0, speed: 0 };
+const counts = { onRod: 0, besideRod: 0, leftBehind: 0, background: 0, wall: 0, material: 0, speed: 0, absent: 0, gone: 0 };
 const fail = (what) => failures.push(what);
 
 const browser = await chromium.launch({
@@ -141,6 +143,7 @@ try {
 
   // Screen footprint of rod j at frame f: projected axis ends and radius.
   const footprints = (frame) => Promise.all(rods.map(async (rod, j) => {
+    if (!frame.rods[j]) return null; // absent from this frame: no footprint
     const { p, q } = frame.rods[j];
     const a = axisOf(q);
     const side = Math.abs(dot(unit(a), down)) > 0.99 ? unit(cross(down, [1, 0, 0])) : unit(cross(a, down));
@@ -156,7 +159,7 @@ try {
     const t = Math.max(0, Math.min(1, ((s.x - e1.x) * dx + (s.y - e1.y) * dy) / (dx * dx + dy * dy || 1)));
     return Math.hypot(s.x - (e1.x + t * dx), s.y - (e1.y + t * dy));
   };
-  const onSomeRod = (s, feet, except = -1, margin = 3) => feet.some((f, j) => j !== except && distanceToSegment(s, f) < f.radius + margin);
+  const onSomeRod = (s, feet, except = -1, margin = 3) => feet.some((f, j) => f && j !== except && distanceToSegment(s, f) < f.radius + margin);
 
   // Camera straight above point p (along `down`), at a distance showing about `span` metres.
   const lookDownAt = async (p, span) => {
@@ -178,7 +181,11 @@ try {
 
   const n = trajectory.length;
   const checkFrames = [...new Set([Math.floor(n / 3), Math.floor((2 * n) / 3), n - 1])].filter((k) => k > 0 || n === 1);
-  const start = trajectory[0];
+  // Each rod's first frame, and the frames a checked frame lacks it in after it was seen.
+  const firstSeen = rods.map((_, i) => trajectory.find((f) => f.rods[i]));
+  const lastSeenBefore = (i, k) => trajectory.slice(0, k).reverse().find((f) => f.rods[i]);
+  const presentChecked = new Set();
+  let goneChecked = 0;
   for (const k of checkFrames) {
     const frame = trajectory[k];
     await hook('setTime', frame.time);
@@ -186,6 +193,26 @@ try {
     const rodColors = await Promise.all(rods.map((_, i) => hook('rodColor', i)));
     const rodHues = rodColors.map((c) => rgbToHsv(c).h);
     for (let i = 0; i < rods.length; i++) {
+      if (!frame.rods[i]) {
+        const label = (what) => `t = ${frame.time.toFixed(4)} s, rod ${i} (absent), ${what}`;
+        counts.absent++;
+        if (await hook('rodShown', i)) fail(label('the page shows it'));
+        const before = lastSeenBefore(i, k);
+        if (!before) continue; // not poured in yet: it has no place to be missing from
+        goneChecked++;
+        const { p } = before.rods[i];
+        await lookDownAt(p, 2.2 * (rods[i].length + 2 * rods[i].radius));
+        const feet = await footprints(frame);
+        const image = await shot();
+        for (const along of [0, 0.35, -0.35]) {
+          const s = await hook('project', add(p, scale(axisOf(before.rods[i].q), along * rods[i].length)));
+          if (!visible(s) || onSomeRod(s, feet, -1, 4)) continue;
+          counts.gone++;
+          if (showsHue(image.at(s.x, s.y), rodHues[i])) fail(label(`its last place at ${along} L: pixel ${image.at(s.x, s.y)} still has its colour`));
+        }
+        continue;
+      }
+      presentChecked.add(i);
       const { p, q } = frame.rods[i];
       // The page's own idea of the rod's centre agrees with the trajectory (f32 storage).
       const shown = await hook('rodPosition', i);
@@ -219,8 +246,8 @@ try {
         counts.besideRod++;
         if (showsHue(image.at(s.x, s.y), rodHues[i])) fail(`${label(`beside it (${sign > 0 ? '+' : '-'})`)}: pixel ${image.at(s.x, s.y)} has the rod's colour ${rodColors[i]}, so the rod is drawn wider or elsewhere`);
       }
-      // Where it started, if it has moved off that spot: no longer there.
-      const s0 = await hook('project', start.rods[i].p);
+      // Where it started (its first frame), if it has moved off that spot: no longer there.
+      const s0 = await hook('project', firstSeen[i].rods[i].p);
       if (visible(s0) && !onSomeRod(s0, feet, -1, 4)) {
         counts.leftBehind++;
         if (showsHue(image.at(s0.x, s0.y), rodHues[i])) fail(`${label('its starting place')}: pixel ${image.at(s0.x, s0.y)} still has the rod's colour, though the rod left it`);
@@ -234,6 +261,7 @@ try {
   for (const mode of ['material', 'speed']) {
     await hook('setColorMode', mode);
     for (let i = 0; i < rods.length; i++) {
+      if (!last.rods[i]) continue;
       const { p } = last.rods[i];
       await lookDownAt(p, 2.2 * (rods[i].length + 2 * rods[i].radius));
       const feet = await footprints(last);
@@ -248,7 +276,7 @@ try {
   }
 
   // From far away: around the rods' whole extent, the background; on the floor, the wall.
-  const all = trajectory.flatMap((f) => f.rods.map((rr) => rr.p));
+  const all = trajectory.flatMap((f) => f.rods.filter(Boolean).map((rr) => rr.p));
   const lo = [0, 1, 2].map((k) => Math.min(...all.map((p) => p[k])));
   const hi = [0, 1, 2].map((k) => Math.max(...all.map((p) => p[k])));
   const centre = scale(add(lo, hi), 0.5);
@@ -283,7 +311,8 @@ try {
 
   if (requests.length) fail(`the page asked the network for ${requests.join(', ')}`);
   // A check that looked at nothing must not pass.
-  const minimum = { onRod: rods.length, besideRod: rods.length, background: 8, material: 1, speed: 1 };
+  // (from the trajectory alone: the rods present in the frames looked at, the absent places)
+  const minimum = { onRod: presentChecked.size, besideRod: presentChecked.size, background: 8, material: 1, speed: 1, gone: goneChecked };
   for (const [what, least] of Object.entries(minimum)) {
     if (counts[what] < least) fail(`only ${counts[what]} ${what} pixels could be looked at (at least ${least} needed)`);
   }

@@ -254,6 +254,7 @@ class Viewer {
     this.quaternion = new T.Quaternion();
     this.rodPositions = new Float64Array(rods.length * 3);
     this.rodSpeeds = new Float64Array(rods.length);
+    this.rodShown = new Array(rods.length).fill(true);
   }
 
   frameAt(t) {
@@ -269,7 +270,16 @@ class Viewer {
     return [lo, (t - times[lo]) / (times[lo + 1] - times[lo])];
   }
 
+  // Whether entry k (frame × rods + rod) holds the rod: an absent rod's quaternion is zero.
+  present(k) {
+    const q = this.frames.quaternion;
+    return (q[4 * k] | q[4 * k + 1] | q[4 * k + 2] | q[4 * k + 3]) !== 0;
+  }
+
   // Poses at time t: linear between frames for positions and speeds, slerp for orientations.
+  // A rod in only one of the two frames (poured in or removed between them) is not moved
+  // into or out of nowhere: it shows at that frame's pose while that frame is the nearer,
+  // and is hidden otherwise, as it is where neither frame has it.
   applyTime(t) {
     const f = this.frames;
     const [i, alpha] = this.frameAt(t);
@@ -279,18 +289,34 @@ class Viewer {
     const pb = new T.Vector3();
     const matrix = new T.Matrix4();
     const one = new T.Vector3(1, 1, 1);
+    const hidden = new T.Matrix4().makeScale(0, 0, 0);
     for (let r = 0; r < f.rods; r++) {
-      const a = i * f.rods + r;
-      const b = j * f.rods + r;
+      let a = i * f.rods + r;
+      let b = j * f.rods + r;
+      let weight = alpha;
+      const [inA, inB] = [this.present(a), this.present(b)];
+      if (inA !== inB) {
+        const nearer = alpha > 0.5 ? b : a;
+        a = nearer;
+        b = nearer;
+        weight = 0;
+      }
+      const slot = this.slots[r];
+      this.rodShown[r] = this.present(a);
+      if (!this.rodShown[r]) {
+        this.rodPositions.fill(NaN, r * 3, r * 3 + 3);
+        this.rodSpeeds[r] = 0;
+        slot.mesh.setMatrixAt(slot.k, hidden);
+        continue;
+      }
       this.position.fromArray(f.position, a * 3);
       pb.fromArray(f.position, b * 3);
-      this.position.lerp(pb, alpha);
+      this.position.lerp(pb, weight);
       qa.fromArray(f.quaternion, a * 4).normalize();
       qb.fromArray(f.quaternion, b * 4).normalize();
-      this.quaternion.slerpQuaternions(qa, qb, alpha);
+      this.quaternion.slerpQuaternions(qa, qb, weight);
       this.position.toArray(this.rodPositions, r * 3);
-      this.rodSpeeds[r] = f.speed[a] + alpha * (f.speed[b] - f.speed[a]);
-      const slot = this.slots[r];
+      this.rodSpeeds[r] = f.speed[a] + weight * (f.speed[b] - f.speed[a]);
       slot.mesh.setMatrixAt(slot.k, matrix.compose(this.position, this.quaternion, one));
     }
     for (const mesh of this.meshes) mesh.instanceMatrix.needsUpdate = true;
@@ -536,6 +562,7 @@ function setUp(data) {
     resetCamera: () => { viewer.resetCamera(); viewer.render(); },
     project: (world) => viewer.project(world),
     rodPosition: (i) => new T.Vector3().fromArray(viewer.rodPositions, i * 3).add(viewer.origin).toArray(),
+    rodShown: (i) => viewer.rodShown[i],
     rodScreenPosition: (i) => viewer.project(window.rapierRodsViewer.rodPosition(i)),
     rodColor: (i) => srgb(viewer.rodColor(i)),
     backgroundColor: () => srgb(new T.Color(BACKGROUND)),

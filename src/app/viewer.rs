@@ -252,7 +252,8 @@ pub fn write_viewer(
 }
 
 /// The checks [`ViewerInput::load`] makes, for an input built by hand: valid geometry, every
-/// frame holding every rod, finite numbers, times in order.
+/// frame holding an entry for every rod (present or not), finite numbers, a rotation for
+/// every rod present, times in order.
 fn check_input(input: &ViewerInput) -> Result<(), ViewerError> {
     geometry::check_geometry(&input.geometry).map_err(ViewerError::Inconsistent)?;
     let rods = input.geometry.rods.len();
@@ -262,7 +263,11 @@ fn check_input(input: &ViewerInput) -> Result<(), ViewerError> {
         ));
     }
     for (i, f) in input.frames.iter().enumerate() {
-        if f.positions.len() != rods || f.quaternions.len() != rods || f.speeds.len() != rods {
+        if f.positions.len() != rods
+            || f.quaternions.len() != rods
+            || f.speeds.len() != rods
+            || f.present.len() != rods
+        {
             return Err(ViewerError::Inconsistent(format!(
                 "frame {i} (t = {} s) does not hold the {rods} rods of the geometry",
                 f.time
@@ -275,6 +280,13 @@ fn check_input(input: &ViewerInput) -> Result<(), ViewerError> {
         if !finite {
             return Err(ViewerError::Inconsistent(format!(
                 "frame {i} (t = {} s) holds a number that is not finite",
+                f.time
+            )));
+        }
+        // the page takes an all-zero quaternion for an absent rod: a present one must turn
+        if let Some(r) = (0..rods).find(|&r| f.present[r] && f.quaternions[r] == [0.0; 4]) {
+            return Err(ViewerError::Inconsistent(format!(
+                "frame {i} (t = {} s): rod {r} is present with the quaternion 0, not a rotation",
                 f.time
             )));
         }

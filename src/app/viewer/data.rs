@@ -7,9 +7,12 @@
 //! |---|---|---|---|
 //! | `time` | f64 | F | sample time (s) |
 //! | `position` | f32 | F × N × 3 | rod centre minus `origin` (m) |
-//! | `quaternion` | i16 | F × N × 4 | `[x, y, z, w]` × 32767, rounded (the page renormalises) |
+//! | `quaternion` | i16 | F × N × 4 | `[x, y, z, w]` × 32767, rounded (the page renormalises); `[0, 0, 0, 0]`: the rod is absent from the frame |
 //! | `speed` | f32 | F × N | speed of the centre (m/s) |
 //!
+//! A rod absent from a frame (not yet poured in, or gone through a sink) has zeros in all three
+//! (a unit quaternion has a component of at least 1/2, so no rotation is encoded as zeros);
+//! the page hides it there. Version 2 of the block; version 1 had every rod in every frame.
 //! That is [`BYTES_PER_ROD_FRAME`] bytes per rod and frame plus 8 per frame. Positions are
 //! stored relative to the centre of the rods' extent so that f32 keeps sub-micrometre
 //! precision wherever the scene sits; quaternions to 1/32767 move a rod's tip by less than
@@ -128,7 +131,7 @@ pub fn frames_to_keep(total: usize, rods: usize, max_bytes: usize) -> Option<(Ve
     Some((indices, every))
 }
 
-/// The rods' reach over all frames (m): the box around every capsule, each centre
+/// The rods' reach over all frames (m): the box around every capsule present, each centre
 /// ± (|a_k| L/2 + r) along axis k for a rod of axis a.
 pub fn rods_extent(input: &ViewerInput) -> Extent {
     let mut e = Extent {
@@ -136,11 +139,13 @@ pub fn rods_extent(input: &ViewerInput) -> Extent {
         max: [f64::NEG_INFINITY; 3],
     };
     for frame in &input.frames {
-        for ((p, q), rod) in frame
+        for (((p, q), rod), _) in frame
             .positions
             .iter()
             .zip(&frame.quaternions)
             .zip(&input.geometry.rods)
+            .zip(&frame.present)
+            .filter(|(_, present)| **present)
         {
             let axis = rotate_z(*q);
             for k in 0..3 {
@@ -260,7 +265,12 @@ pub(crate) fn encode(input: &ViewerInput, max_bytes: usize) -> Result<EncodedDat
         let f = &input.frames[i];
         time.extend_from_slice(&f.time.to_le_bytes());
         for r in 0..rods {
-            for c in relative(f.positions[r]) {
+            let shown = if f.present[r] {
+                relative(f.positions[r])
+            } else {
+                [0.0; 3] // absent: zeros throughout (its quaternion is zero already)
+            };
+            for c in shown {
                 position.extend_from_slice(&(c as f32).to_le_bytes());
             }
             for c in f.quaternions[r] {
@@ -334,7 +344,7 @@ pub(crate) fn encode(input: &ViewerInput, max_bytes: usize) -> Result<EncodedDat
 
     let data = DataJson {
         format: DATA_FORMAT,
-        version: 1,
+        version: 2,
         title: &input.title,
         origin,
         gravity: input.geometry.gravity,
@@ -531,8 +541,18 @@ mod tests {
                 positions: vec![[0.0, 0.0, 0.0], [5.0, 0.0, 0.0]],
                 quaternions: vec![[0.0, h, 0.0, h], [0.0, 0.0, 0.0, 1.0]],
                 speeds: vec![0.0, 0.0],
+                present: vec![true, true],
             }],
         };
+        let mut input = input;
+        // a later frame in which rod 1 is gone: where it would be does not count
+        input.frames.push(Frame {
+            time: 1.0,
+            positions: vec![[0.0, 0.0, 0.0], [100.0, 0.0, 0.0]],
+            quaternions: vec![[0.0, h, 0.0, h], [0.0; 4]],
+            speeds: vec![0.0, 0.0],
+            present: vec![true, false],
+        });
         let e = rods_extent(&input);
         let expected = Extent {
             min: [-0.51, -0.01, -0.51],

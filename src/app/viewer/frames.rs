@@ -1,5 +1,6 @@
 //! Reading `trajectory.csv` back into frames: one per sample time, every rod's position,
-//! orientation and speed.
+//! orientation and speed, and which rods the frame has (a run's rods may come and go: a pour
+//! inserts them, a sink removes them, and a sample writes rows for the rods present).
 
 use crate::app::output::TRAJECTORY_HEADER;
 use std::path::Path;
@@ -15,11 +16,15 @@ pub struct Frame {
     pub quaternions: Vec<[f64; 4]>,
     /// Speed of each rod's centre (m/s).
     pub speeds: Vec<f64>,
+    /// Whether each rod has a row at this time. An absent rod's position, quaternion and speed
+    /// are zeros (the quaternion too: no rotation is all zeros).
+    pub present: Vec<bool>,
 }
 
-/// Reads the frames of `path` for `rods` rods. Rows of one time form a frame, which must
-/// hold every rod `0..rods` once; times must increase from frame to frame. The error names
-/// the line and the column at fault (the caller adds the file).
+/// Reads the frames of `path` for `rods` rods. Rows of one time form a frame, which holds each
+/// rod of `0..rods` at most once (the others are absent from it); times must increase from
+/// frame to frame. The error names the line and the column at fault (the caller adds the
+/// file).
 pub fn read_trajectory(path: &Path, rods: usize) -> Result<Vec<Frame>, String> {
     // Flexible, so that a short row gets this reader's message with its line.
     let mut reader = csv::ReaderBuilder::new()
@@ -35,9 +40,6 @@ pub fn read_trajectory(path: &Path, rods: usize) -> Result<Vec<Frame>, String> {
         ));
     }
     let mut frames: Vec<Frame> = Vec::new();
-    // Which rods the frame being read has, and the line it started on.
-    let mut seen = vec![false; rods];
-    let mut frame_line = 0;
     for record in reader.records() {
         let record = record.map_err(|e| e.to_string())?;
         let line = record.position().map_or(0, |p| p.line());
@@ -75,7 +77,6 @@ pub fn read_trajectory(path: &Path, rods: usize) -> Result<Vec<Frame>, String> {
         let starts_frame = frames.last().is_none_or(|f| f.time != time);
         if starts_frame {
             if let Some(last) = frames.last() {
-                check_complete(&seen, last.time, frame_line)?;
                 if time < last.time {
                     return Err(format!(
                         "line {line}: time_s = {time} comes after {} (times must increase)",
@@ -86,13 +87,13 @@ pub fn read_trajectory(path: &Path, rods: usize) -> Result<Vec<Frame>, String> {
             frames.push(Frame {
                 time,
                 positions: vec![[0.0; 3]; rods],
-                quaternions: vec![[0.0, 0.0, 0.0, 1.0]; rods],
+                quaternions: vec![[0.0; 4]; rods],
                 speeds: vec![0.0; rods],
+                present: vec![false; rods],
             });
-            seen.fill(false);
-            frame_line = line;
         }
-        if std::mem::replace(&mut seen[rod], true) {
+        let frame = frames.last_mut().expect("a frame was just started");
+        if std::mem::replace(&mut frame.present[rod], true) {
             return Err(format!(
                 "line {line}: rod {rod} appears twice at time_s = {time}"
             ));
@@ -104,25 +105,14 @@ pub fn read_trajectory(path: &Path, rods: usize) -> Result<Vec<Frame>, String> {
                 "line {line}: the quaternion (qx, qy, qz, qw) = {q:?} has length {norm}, not 1"
             ));
         }
-        let frame = frames.last_mut().expect("a frame was just started");
         frame.positions[rod] = [v[0], v[1], v[2]];
         frame.quaternions[rod] = q;
         frame.speeds[rod] = (v[7] * v[7] + v[8] * v[8] + v[9] * v[9]).sqrt();
     }
-    let Some(last) = frames.last() else {
+    if frames.is_empty() {
         return Err("no rows after the header: nothing to replay".to_string());
-    };
-    check_complete(&seen, last.time, frame_line)?;
-    Ok(frames)
-}
-
-fn check_complete(seen: &[bool], time: f64, line: u64) -> Result<(), String> {
-    match seen.iter().position(|s| !s) {
-        Some(missing) => Err(format!(
-            "the frame at time_s = {time} (from line {line}) has no row for rod {missing}"
-        )),
-        None => Ok(()),
     }
+    Ok(frames)
 }
 
 #[cfg(test)]
@@ -157,6 +147,25 @@ mod tests {
     }
 
     #[test]
+    fn rods_that_come_and_go_are_absent_from_the_frames_without_them() {
+        // rod 1 is poured in at 0.01 s; rod 0 leaves through a sink before 0.02 s
+        let rows = "0,0,0.5,0,0,0,0,0,1,0,0,0,0,0,0\n\
+                    0.01,0,0.6,0,0,0,0,0,1,0,0,0,0,0,0\n\
+                    0.01,1,1,2,3,0,0,0,1,3,4,0,0,0,0\n\
+                    0.02,1,1,2,2,0,0,0,1,0,0,0,0,0,0\n";
+        let frames = read("frames-come-go", rows, 2).unwrap();
+        let present: Vec<_> = frames.iter().map(|f| f.present.clone()).collect();
+        assert_eq!(
+            present,
+            vec![vec![true, false], vec![true, true], vec![false, true]]
+        );
+        // an absent rod's entries are zeros, its quaternion too (never a rotation)
+        assert_eq!(frames[0].quaternions[1], [0.0; 4]);
+        assert_eq!(frames[2].positions[0], [0.0; 3]);
+        assert_eq!(frames[1].speeds, vec![0.0, 5.0]);
+    }
+
+    #[test]
     fn faults_name_the_line_and_column() {
         let ok = "0,0,0,0,0,0,0,0,1,0,0,0,0,0,0\n";
         let cases = [
@@ -171,8 +180,6 @@ mod tests {
         }
         let e = read("frames-missing", &format!("{ok}{ok}"), 2).unwrap_err();
         assert!(e.contains("line 3: rod 0 appears twice"), "{e}");
-        let e = read("frames-gap", ok, 2).unwrap_err();
-        assert!(e.contains("has no row for rod 1"), "{e}");
         let later = "1,0,0,0,0,0,0,0,1,0,0,0,0,0,0\n";
         let e = read("frames-order", &format!("{later}{ok}"), 1).unwrap_err();
         assert!(e.contains("line 3: time_s = 0 comes after 1"), "{e}");
