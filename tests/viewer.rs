@@ -283,6 +283,16 @@ fn rods_that_come_and_go_are_absent_from_the_frames_that_lack_them() {
     let last = time.len() - 1;
     assert!(present(0, 0) && present(0, 1) && !present(0, 2) && !present(0, 3));
     assert!(present(last, 0) && !present(last, 1) && present(last, 2) && present(last, 3));
+    // the sunk rod was a free rod, as the scene says, though its body is gone at the end
+    let geometry: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(run.join("geometry.json")).unwrap()).unwrap();
+    let fixed: Vec<_> = geometry["rods"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|r| r["fixed"].as_bool().unwrap())
+        .collect();
+    assert_eq!(fixed, vec![false; 4]);
 }
 
 #[test]
@@ -338,6 +348,15 @@ fn frames_above_the_limit_are_thinned_with_a_note() {
     let err = viewer::write_viewer(&bad, &page, &ViewerOptions::default()).unwrap_err();
     assert!(
         err.to_string().contains("does not hold the 6 rods"),
+        "{err}"
+    );
+    // a present rod must turn by a rotation: a quaternion of 1e-5 would round to the page's
+    // mark of absence
+    let mut bad = input.clone();
+    bad.frames[2].quaternions[4] = [1e-5, 0.0, 0.0, 0.0];
+    let err = viewer::write_viewer(&bad, &page, &ViewerOptions::default()).unwrap_err();
+    assert!(
+        err.to_string().contains("rod 4's quaternion") && err.to_string().contains("not 1"),
         "{err}"
     );
 }

@@ -12,7 +12,8 @@
 // beside it (not its colour: the surface), where the rod was at the start (no longer there);
 // then, from far away, around the walls (the background colour) and on them (drawn). A rod
 // that a frame lacks (not yet poured in, or gone through a sink) must be hidden there: the page
-// says so, and where it last was, it is no longer drawn.
+// says so, and it is not drawn where it last was (a sink took it) or will first be (poured in
+// later).
 // Chromium: $CHROMIUM or /usr/bin/chromium. Exit status 1 on any failed check.
 
 import { chromium } from 'playwright-core';
@@ -181,11 +182,11 @@ try {
 
   const n = trajectory.length;
   const checkFrames = [...new Set([Math.floor(n / 3), Math.floor((2 * n) / 3), n - 1])].filter((k) => k > 0 || n === 1);
-  // Each rod's first frame, and the frames a checked frame lacks it in after it was seen.
+  // Each rod's first frame, and its last frame before a given one.
   const firstSeen = rods.map((_, i) => trajectory.find((f) => f.rods[i]));
   const lastSeenBefore = (i, k) => trajectory.slice(0, k).reverse().find((f) => f.rods[i]);
   const presentChecked = new Set();
-  let goneChecked = 0;
+  let absentChecked = 0;
   for (const k of checkFrames) {
     const frame = trajectory[k];
     await hook('setTime', frame.time);
@@ -197,19 +198,24 @@ try {
         const label = (what) => `t = ${frame.time.toFixed(4)} s, rod ${i} (absent), ${what}`;
         counts.absent++;
         if (await hook('rodShown', i)) fail(label('the page shows it'));
-        const before = lastSeenBefore(i, k);
-        if (!before) continue; // not poured in yet: it has no place to be missing from
-        goneChecked++;
-        const { p } = before.rods[i];
+        // where it last was (a sink took it), else where it will first be (poured in later)
+        const seen = lastSeenBefore(i, k) ?? firstSeen[i];
+        if (!seen) continue; // in no frame at all: nowhere to look
+        const place = seen.time < frame.time ? 'its last place' : 'its first place';
+        absentChecked++;
+        const { p, q } = seen.rods[i];
         await lookDownAt(p, 2.2 * (rods[i].length + 2 * rods[i].radius));
         const feet = await footprints(frame);
         const image = await shot();
+        let looked = 0;
         for (const along of [0, 0.35, -0.35]) {
-          const s = await hook('project', add(p, scale(axisOf(before.rods[i].q), along * rods[i].length)));
+          const s = await hook('project', add(p, scale(axisOf(q), along * rods[i].length)));
           if (!visible(s) || onSomeRod(s, feet, -1, 4)) continue;
           counts.gone++;
-          if (showsHue(image.at(s.x, s.y), rodHues[i])) fail(label(`its last place at ${along} L: pixel ${image.at(s.x, s.y)} still has its colour`));
+          looked++;
+          if (showsHue(image.at(s.x, s.y), rodHues[i])) fail(label(`${place} at ${along} L: pixel ${image.at(s.x, s.y)} has its colour`));
         }
+        if (!looked) fail(label(`no pixel of ${place} could be looked at`));
         continue;
       }
       presentChecked.add(i);
@@ -312,7 +318,7 @@ try {
   if (requests.length) fail(`the page asked the network for ${requests.join(', ')}`);
   // A check that looked at nothing must not pass.
   // (from the trajectory alone: the rods present in the frames looked at, the absent places)
-  const minimum = { onRod: presentChecked.size, besideRod: presentChecked.size, background: 8, material: 1, speed: 1, gone: goneChecked };
+  const minimum = { onRod: presentChecked.size, besideRod: presentChecked.size, background: 8, material: 1, speed: 1, gone: absentChecked };
   for (const [what, least] of Object.entries(minimum)) {
     if (counts[what] < least) fail(`only ${counts[what]} ${what} pixels could be looked at (at least ${least} needed)`);
   }

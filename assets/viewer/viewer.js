@@ -561,6 +561,7 @@ function setUp(data) {
     },
     resetCamera: () => { viewer.resetCamera(); viewer.render(); },
     project: (world) => viewer.project(world),
+    // a hidden rod's position is [NaN, NaN, NaN]: it has none at this time
     rodPosition: (i) => new T.Vector3().fromArray(viewer.rodPositions, i * 3).add(viewer.origin).toArray(),
     rodShown: (i) => viewer.rodShown[i],
     rodScreenPosition: (i) => viewer.project(window.rapierRodsViewer.rodPosition(i)),

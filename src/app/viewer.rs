@@ -36,7 +36,7 @@ pub struct ViewerInput {
     pub title: String,
     /// The rods and walls.
     pub geometry: RunGeometry,
-    /// The frames, in time order; each holds every rod.
+    /// The frames, in time order; each holds an entry for every rod, and says which are present.
     pub frames: Vec<Frame>,
 }
 
@@ -283,11 +283,17 @@ fn check_input(input: &ViewerInput) -> Result<(), ViewerError> {
                 f.time
             )));
         }
-        // the page takes an all-zero quaternion for an absent rod: a present one must turn
-        if let Some(r) = (0..rods).find(|&r| f.present[r] && f.quaternions[r] == [0.0; 4]) {
+        // as the loader's: a present rod's quaternion is a rotation, of length 1 (the page takes
+        // an all-zero one for an absent rod)
+        let length = |q: &[f64; 4]| q.iter().map(|c| c * c).sum::<f64>().sqrt();
+        if let Some(r) =
+            (0..rods).find(|&r| f.present[r] && (length(&f.quaternions[r]) - 1.0).abs() > 1e-6)
+        {
             return Err(ViewerError::Inconsistent(format!(
-                "frame {i} (t = {} s): rod {r} is present with the quaternion 0, not a rotation",
-                f.time
+                "frame {i} (t = {} s): rod {r}'s quaternion {:?} has length {}, not 1",
+                f.time,
+                f.quaternions[r],
+                length(&f.quaternions[r])
             )));
         }
         if i > 0 && f.time <= input.frames[i - 1].time {

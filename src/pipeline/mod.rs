@@ -582,6 +582,12 @@ impl DemPipeline {
         self.rods.get(index).is_some_and(|r| r.removed)
     }
 
+    /// Whether rod `index` was inserted fixed ([`RodBuilder::fixed`]; `false` for an index that
+    /// is no rod): all that is left to say of a removed rod, whose body is gone.
+    pub fn inserted_fixed(&self, index: usize) -> bool {
+        self.rods.get(index).is_some_and(|r| r.fixed)
+    }
+
     /// The rods still in the world, in insertion order.
     pub fn present_rods(&self) -> impl Iterator<Item = (RodHandle, RodShape, MaterialId)> + '_ {
         self.rods

@@ -265,20 +265,21 @@ pub(crate) fn encode(input: &ViewerInput, max_bytes: usize) -> Result<EncodedDat
         let f = &input.frames[i];
         time.extend_from_slice(&f.time.to_le_bytes());
         for r in 0..rods {
-            let shown = if f.present[r] {
-                relative(f.positions[r])
+            // an absent rod: zeros throughout, whatever its entries hold
+            let (shown, turn, v) = if f.present[r] {
+                (relative(f.positions[r]), f.quaternions[r], f.speeds[r])
             } else {
-                [0.0; 3] // absent: zeros throughout (its quaternion is zero already)
+                ([0.0; 3], [0.0; 4], 0.0)
             };
             for c in shown {
                 position.extend_from_slice(&(c as f32).to_le_bytes());
             }
-            for c in f.quaternions[r] {
+            for c in turn {
                 let q = (c.clamp(-1.0, 1.0) * 32767.0).round() as i16;
                 quaternion.extend_from_slice(&q.to_le_bytes());
             }
-            speed.extend_from_slice(&(f.speeds[r] as f32).to_le_bytes());
-            max_speed = max_speed.max(f.speeds[r]);
+            speed.extend_from_slice(&(v as f32).to_le_bytes());
+            max_speed = max_speed.max(v);
         }
     }
     let frame_bytes = time.len() + position.len() + quaternion.len() + speed.len();

@@ -14,7 +14,7 @@
 //! | `rods[i].radius` | radius r of the cylinder and its caps (m) |
 //! | `rods[i].length` | length L of the cylindrical part, caps excluded (m); the rod's axis is its body's local z |
 //! | `rods[i].material` | the material's name in the scene |
-//! | `rods[i].fixed` | whether the rod is immovable (a fixed body) |
+//! | `rods[i].fixed` | whether the rod is immovable (a fixed body); for a rod removed during the run (a sink's), whether it was inserted fixed |
 //! | `walls[j].kind` | `"plane"`, `"cuboid"` or `"mesh"` |
 //! | `walls[j].material` | the material's name |
 //! | plane `point`, `normal` | a point of the plane (m) and its outward unit normal: the solid is on the side the normal points away from |
@@ -119,15 +119,21 @@ impl RunGeometry {
         let rods = world
             .dem
             .rods()
-            .map(|(handle, shape, material)| RodRecord {
+            .enumerate()
+            .map(|(i, (handle, shape, material))| RodRecord {
                 radius: shape.radius,
                 length: shape.length,
                 material: materials.name_of(material).to_string(),
-                fixed: world
-                    .physics
-                    .bodies
-                    .get(handle.body)
-                    .is_none_or(|b| !b.is_dynamic()),
+                // a removed rod (a sink's) has no body left: it is what it was inserted as
+                fixed: if world.dem.is_removed(i) {
+                    world.dem.inserted_fixed(i)
+                } else {
+                    world
+                        .physics
+                        .bodies
+                        .get(handle.body)
+                        .is_none_or(|b| !b.is_dynamic())
+                },
             })
             .collect();
         let mut walls = Vec::new();
