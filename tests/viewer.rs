@@ -32,10 +32,19 @@ fn cli() -> Command {
 
 /// Runs the brass chute (arrangement A) for `duration` seconds into `dir/run`.
 fn run_chute(dir: &Path, duration: f64) -> PathBuf {
+    let scene = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/chute_brass_a.json");
+    run_scene(&scene, &["--duration", &duration.to_string()], dir)
+}
+
+/// Runs `scene` quietly with `args` into `dir/run`, which it returns; panics with the run's
+/// errors if it fails.
+fn run_scene(scene: &Path, args: &[&str], dir: &Path) -> PathBuf {
     let out = dir.join("run");
-    let scene = concat!(env!("CARGO_MANIFEST_DIR"), "/scenes/chute_brass_a.json");
     let status = cli()
-        .args(["run", scene, "--quiet", "--duration", &duration.to_string()])
+        .arg("run")
+        .arg(scene)
+        .arg("--quiet")
+        .args(args)
         .arg("--out")
         .arg(&out)
         .output()
@@ -76,20 +85,7 @@ fn run_comings_and_goings(dir: &Path) -> PathBuf {
     std::fs::create_dir_all(dir).unwrap();
     let path = dir.join("scene.json");
     std::fs::write(&path, scene.to_string()).unwrap();
-    let out = dir.join("run");
-    let status = cli()
-        .arg("run")
-        .arg(&path)
-        .args(["--quiet", "--out"])
-        .arg(&out)
-        .output()
-        .expect("start rapier-rods");
-    assert!(
-        status.status.success(),
-        "{}",
-        String::from_utf8_lossy(&status.stderr)
-    );
-    out
+    run_scene(&path, &[], dir)
 }
 
 /// The trajectory's rows: time, rod, then the 13 numbers.
