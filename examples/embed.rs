@@ -48,8 +48,9 @@ fn main() -> Result<(), DemError> {
         dem.materials().id("abs").unwrap(),
     );
     dem.register_wall(floor_collider, &bodies, &mut colliders, abs)?; // the floor is ABS to the rods
-                                                                      // one rod lying on the floor, one dropped on it off-centre (parallel, it rolls off), one
-                                                                      // across it (crossed cylinders) and one falling on its end (cap on the floor)
+
+    // one rod lying on the floor, one dropped on it off-centre (parallel, it rolls off), one
+    // across it (crossed cylinders) and one falling on its end (cap on the floor)
     let r = 1.98e-3;
     let placed = [
         (Vector::X, Vector::new(0.0, -0.1, r + 1e-4)),

@@ -821,12 +821,14 @@ fn files_and_amounts_are_named_by_their_fields() {
         "{m}"
     );
     assert_eq!(m.matches(missing).count(), 1, "{m}");
-    let csv = std::env::temp_dir().join("rapier-rods-scene-test-bad-packing.csv");
+    let csv = std::path::Path::new(env!("CARGO_TARGET_TMPDIR"))
+        .join("rapier-rods-scene-test-bad-packing.csv");
     std::fs::write(&csv, "x,y\n1,2\n").unwrap();
     let m = built(with(
         "packing",
         serde_json::json!({ "read": csv.to_str().unwrap() }),
     ));
+    std::fs::remove_file(&csv).unwrap();
     assert!(m.ends_with(": line 1, column z: missing column"), "{m}");
     let m = built(with(
         "insert",

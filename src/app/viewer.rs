@@ -283,17 +283,14 @@ fn check_input(input: &ViewerInput) -> Result<(), ViewerError> {
                 f.time
             )));
         }
-        // as the loader's: a present rod's quaternion is a rotation, of length 1 (the page takes
-        // an all-zero one for an absent rod)
-        let length = |q: &[f64; 4]| q.iter().map(|c| c * c).sum::<f64>().sqrt();
-        if let Some(r) =
-            (0..rods).find(|&r| f.present[r] && (length(&f.quaternions[r]) - 1.0).abs() > 1e-6)
+        // as the loader's: a present rod's quaternion is a rotation
+        if let Some((r, norm)) = (0..rods)
+            .filter(|&r| f.present[r])
+            .find_map(|r| frames::not_a_rotation(&f.quaternions[r]).map(|n| (r, n)))
         {
             return Err(ViewerError::Inconsistent(format!(
-                "frame {i} (t = {} s): rod {r}'s quaternion {:?} has length {}, not 1",
-                f.time,
-                f.quaternions[r],
-                length(&f.quaternions[r])
+                "frame {i} (t = {} s): rod {r}'s quaternion {:?} has length {norm}, not 1",
+                f.time, f.quaternions[r]
             )));
         }
         if i > 0 && f.time <= input.frames[i - 1].time {

@@ -183,7 +183,9 @@ impl DemPipeline {
             return Err(DemError::invalid(
                 ARGUMENT,
                 dt,
-                "no contact can happen yet, so the laws set no step (the report's step is                  infinite): insert the walls and rods first, declare the rods to come with                  DemPipeline::expect_rods, or give the step in seconds",
+                "no contact can happen yet, so the laws set no step (the report's step is \
+                 infinite): insert the walls and rods first, declare the rods to come with \
+                 DemPipeline::expect_rods, or give the step in seconds",
             ));
         }
         error::positive(ARGUMENT, dt)?;

@@ -456,13 +456,13 @@ impl Run {
             .collect()
     }
 
-    /// Flushes every recorder and writes `checkpoint.json`: of the current state, or of
-    /// `last_good`.
     /// Wall time (s) of the whole run so far: the earlier parts' and this one's.
     fn wall_so_far(&self) -> f64 {
         self.wall_before + self.part_started.map_or(0.0, |t| t.elapsed().as_secs_f64())
     }
 
+    /// Flushes every recorder and writes `checkpoint.json`: of the current state, or of
+    /// `last_good`.
     fn write_checkpoint(&mut self, last_good: Option<LastGood>) -> Result<PathBuf, RunError> {
         let dir = self
             .dir

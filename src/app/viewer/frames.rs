@@ -99,8 +99,7 @@ pub fn read_trajectory(path: &Path, rods: usize) -> Result<Vec<Frame>, String> {
             ));
         }
         let q = [v[3], v[4], v[5], v[6]];
-        let norm = q.iter().map(|c| c * c).sum::<f64>().sqrt();
-        if (norm - 1.0).abs() > 1e-6 {
+        if let Some(norm) = not_a_rotation(&q) {
             return Err(format!(
                 "line {line}: the quaternion (qx, qy, qz, qw) = {q:?} has length {norm}, not 1"
             ));
@@ -113,6 +112,14 @@ pub fn read_trajectory(path: &Path, rods: usize) -> Result<Vec<Frame>, String> {
         return Err("no rows after the header: nothing to replay".to_string());
     }
     Ok(frames)
+}
+
+/// The length of `q` if it is not that of a rotation (1, to 1e-6), else `None`. The page
+/// renormalises, so a rounding-sized error is harmless; anything more is a wrong file (and a
+/// zero quaternion is the page's mark of an absent rod).
+pub(super) fn not_a_rotation(q: &[f64; 4]) -> Option<f64> {
+    let norm = q.iter().map(|c| c * c).sum::<f64>().sqrt();
+    ((norm - 1.0).abs() > 1e-6).then_some(norm)
 }
 
 #[cfg(test)]
