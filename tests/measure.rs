@@ -518,7 +518,7 @@ fn a_sink_removes_and_counts_the_rods_that_enter_it() {
     let path = temp("sink.csv");
     sink.write_csv(&path).unwrap();
     let text = std::fs::read_to_string(path).unwrap();
-    assert!(text.starts_with("time,count,mass\n"));
+    assert!(text.starts_with("time_s,count,mass_kg\n"));
     assert_eq!(text.lines().count(), s.len() + 1);
 }
 
@@ -667,7 +667,7 @@ fn the_recorder_samples_at_its_interval_and_writes_whole() {
     let path = temp("measure.csv");
     rec.write_csv(&path).unwrap();
     let text = std::fs::read_to_string(&path).unwrap();
-    assert!(text.starts_with("time,rods,volume_fraction,coordination"));
+    assert!(text.starts_with("time_s,rods,volume_fraction,coordination"));
     assert_eq!(text.lines().count(), due + 1);
     let bad: Result<MeasureSpec, _> = serde_json::from_str(
         r#"{ "region": { "box": { "min": [0,0,0], "max": [1,1,1] } }, "interval": -1 }"#,

@@ -755,6 +755,21 @@ fn extreme_values_do_not_panic() {
     }
 }
 
+/// A skin that is not a positive length is refused under both its names, whichever the
+/// scene wrote: serde's alias does not say which key it came from.
+#[test]
+fn a_bad_skin_is_named_with_its_alias() {
+    for key in ["skin", "margin"] {
+        let mut v: serde_json::Value = serde_json::from_str(BASE).unwrap();
+        v["dem"] = serde_json::json!({ key: -1e-4 });
+        let m = build_error(&Scene::from_json(&v.to_string()).unwrap());
+        assert_contains(
+            &m,
+            &["dem.skin (alias dem.margin) = -0.0001", "positive length"],
+        );
+    }
+}
+
 /// An axis-angle rotation whose angle overflows (or is too large to keep the orientation)
 /// is refused naming its field, for a wall and for a box an insertion avoids; a turn of
 /// several revolutions is still a rotation.

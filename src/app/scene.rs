@@ -905,7 +905,12 @@ impl Scene {
             )?;
         }
         if let Some(m) = self.dem.skin {
-            check_positive("dem.skin", m, "must be a positive length in metres")?;
+            // the scene may have written it under its alias, which serde does not tell
+            check_positive(
+                "dem.skin (alias dem.margin)",
+                m,
+                "must be a positive length in metres",
+            )?;
         }
 
         let rods = self.resolve_rods(&material_id)?;

@@ -162,10 +162,10 @@ impl Sink {
         &self.series
     }
 
-    /// Writes the series as CSV (`time,count,mass`), whole.
+    /// Writes the series as CSV (`time_s,count,mass_kg`), whole.
     pub fn write_csv(&self, path: &Path) -> Result<(), OutputError> {
         write_atomic(path, |out| {
-            writeln!(out, "time,count,mass")?;
+            writeln!(out, "time_s,count,mass_kg")?;
             for s in &self.series {
                 writeln!(out, "{},{},{}", fmt_num(s.time), s.count, fmt_num(s.mass))?;
             }

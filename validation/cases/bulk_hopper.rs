@@ -114,7 +114,7 @@ pub fn run(ctx: &Ctx) -> CaseReport {
             let d = t.num(i, "orifice_m");
             let s = Table::read(&dir.join(format!("sink_{:.1}mm.csv", d * 1e3))).ok()?;
             let pts: Vec<(f64, f64)> = (0..s.rows.len())
-                .map(|k| (s.num(k, "time"), s.num(k, "mass")))
+                .map(|k| (s.num(k, "time_s"), s.num(k, "mass_kg")))
                 .filter(|p| p.0 >= 0.2)
                 .collect();
             (pts.len() > 2).then(|| (d, line(&pts).0))
@@ -162,7 +162,7 @@ pub fn run(ctx: &Ctx) -> CaseReport {
                 i,
                 false,
                 (0..s.rows.len())
-                    .map(|k| (s.num(k, "time"), 1e3 * s.num(k, "mass")))
+                    .map(|k| (s.num(k, "time_s"), 1e3 * s.num(k, "mass_kg")))
                     .collect(),
             )),
             Err(e) => rep.errors.push(e),
@@ -249,7 +249,7 @@ fn sensitivity(t: &Table, dir: &std::path::Path, rep: &mut CaseReport) {
     let file = dir.join(format!("sink_{:.1}mm.csv", check_orifice * 1e3));
     let Some(spread) = Table::read(&file).ok().and_then(|s| {
         let pts: Vec<(f64, f64)> = (0..s.rows.len())
-            .map(|k| (s.num(k, "time"), s.num(k, "mass")))
+            .map(|k| (s.num(k, "time_s"), s.num(k, "mass_kg")))
             .collect();
         rate_spread(&pts, start)
     }) else {

@@ -206,7 +206,7 @@ fn rates(series: &[FlowSample]) -> impl Iterator<Item = (f64, Option<f64>)> + '_
 
 fn write_sink_csv(path: &Path, series: &[FlowSample]) -> Result<(), OutputError> {
     write_atomic(path, |out| {
-        writeln!(out, "time,count,mass,mass_rate")?;
+        writeln!(out, "time_s,count,mass_kg,mass_rate_kg_s")?;
         for (s, (_, rate)) in series.iter().zip(rates(series)) {
             writeln!(
                 out,

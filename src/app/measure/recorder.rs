@@ -136,7 +136,7 @@ pub struct MeasureRow {
 
 /// The column names of [`Recorder::write_csv`].
 pub const COLUMNS: [&str; 13] = [
-    "time",
+    "time_s",
     "rods",
     "volume_fraction",
     "coordination",
@@ -146,9 +146,9 @@ pub const COLUMNS: [&str; 13] = [
     "director_y",
     "director_z",
     "mean_angle_deg",
-    "kinetic_translational",
-    "kinetic_rotational",
-    "kinetic_total",
+    "kinetic_translational_J",
+    "kinetic_rotational_J",
+    "kinetic_total_J",
 ];
 
 /// A measurement's state in a checkpoint ([`Recorder::state`]).
