@@ -88,6 +88,29 @@ fn run_comings_and_goings(dir: &Path) -> PathBuf {
     run_scene(&path, &[], dir)
 }
 
+/// Runs a scene that a sink empties into `dir/run`: its one rod falls into the sink (removed
+/// near 0.055 s) and the run goes on to 0.08 s without a rod.
+fn run_emptied(dir: &Path) -> PathBuf {
+    let scene = serde_json::json!({
+        "name": "a rod taken out, none left",
+        "materials": { "brass": "brass", "abs": "abs" },
+        "pairs": { "default": { "friction": 0.3, "restitution": 0.6, "tangential": "coulomb" } },
+        "gravity": [0, 0, -9.81],
+        "walls": [ { "point": [0, 0, 0], "normal": [0, 0, 1], "material": "abs" } ],
+        "defaults": { "radius": 0.00198, "length": 0.11704, "material": "brass" },
+        // across both floor axes, so that the floor drawn around it is not a thin strip
+        "rods": [ { "position": [0.3, 0.0, 0.03], "axis": [1, 1, 0] } ],
+        "sinks": [ { "region": { "box": { "min": [0.2, -0.1, 0.0], "max": [0.4, 0.1, 0.015] } } } ],
+        "time_step": "auto",
+        "duration": 0.08,
+        "output": { "sample_interval": 0.005 }
+    });
+    std::fs::create_dir_all(dir).unwrap();
+    let path = dir.join("scene.json");
+    std::fs::write(&path, scene.to_string()).unwrap();
+    run_scene(&path, &[], dir)
+}
+
 /// The trajectory's rows: time, rod, then the 13 numbers.
 fn trajectory_rows(run: &Path) -> Vec<Vec<f64>> {
     let mut reader = csv::Reader::from_path(run.join("trajectory.csv")).unwrap();
@@ -289,6 +312,55 @@ fn rods_that_come_and_go_are_absent_from_the_frames_that_lack_them() {
         .map(|r| r["fixed"].as_bool().unwrap())
         .collect();
     assert_eq!(fixed, vec![false; 4]);
+}
+
+/// A run that a sink empties has no trajectory row at its end; `geometry.json` gives that end,
+/// and the page's last frame is there, with no rod: the rod is not left standing at its last
+/// place.
+#[test]
+fn a_run_that_a_sink_empties_ends_with_a_frame_without_rods() {
+    let tmp = TempDir::new("emptied");
+    let run = run_emptied(&tmp.0);
+    let geometry: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(run.join("geometry.json")).unwrap()).unwrap();
+    let end = geometry["emptied_at"]
+        .as_f64()
+        .expect("geometry.json has emptied_at");
+    // the scene's duration, reached by whole steps
+    assert!((end - 0.08).abs() < 1e-5, "emptied at {end}");
+    let rows = trajectory_rows(&run);
+    let mut times: Vec<f64> = rows.iter().map(|r| r[0]).collect();
+    times.dedup();
+    let last_row = *times.last().unwrap();
+    assert!(
+        last_row > 0.04 && last_row < 0.07,
+        "the rod left at {last_row} s"
+    );
+    viewer::view(&run, &ViewerOptions::default()).unwrap();
+    let data = data_block(&std::fs::read_to_string(run.join("viewer.html")).unwrap());
+    let frames = &data["frames"];
+    let time: Vec<f64> = unbase64(frames["time"].as_str().unwrap())
+        .chunks(8)
+        .map(|b| f64::from_le_bytes(b.try_into().unwrap()))
+        .collect();
+    assert_eq!(time.len(), times.len() + 1);
+    assert_eq!(time[..times.len()], times[..]);
+    assert_eq!(*time.last().unwrap(), end);
+    let quaternion: Vec<i16> = unbase64(frames["quaternion"].as_str().unwrap())
+        .chunks(2)
+        .map(|b| i16::from_le_bytes(b.try_into().unwrap()))
+        .collect();
+    assert_eq!(quaternion.len(), 4 * time.len());
+    assert!(quaternion[quaternion.len() - 4..].iter().all(|&c| c == 0));
+    assert!(quaternion[quaternion.len() - 8..quaternion.len() - 4]
+        .iter()
+        .any(|&c| c != 0));
+    // a run that keeps a rod has no such field
+    let kept = run_comings_and_goings(&tmp.0.join("kept"));
+    let geometry: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(kept.join("geometry.json")).unwrap())
+            .unwrap();
+    assert!(geometry.get("emptied_at").is_none());
 }
 
 #[test]
@@ -501,6 +573,9 @@ fn chromium_draws_the_rods_where_the_trajectory_says() {
     check_in_browser(&check, &run);
     // and a run whose rods come (a pour) and go (a sink): hidden where they are absent
     let run = run_comings_and_goings(&tmp.0.join("come-go"));
+    check_in_browser(&check, &run);
+    // and one that a sink empties: at its end no rod is drawn
+    let run = run_emptied(&tmp.0.join("emptied"));
     check_in_browser(&check, &run);
 }
 

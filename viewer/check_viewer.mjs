@@ -87,6 +87,11 @@ const hueGap = (a, b) => Math.min(Math.abs(a - b), 360 - Math.abs(a - b));
 
 const geometry = JSON.parse(readFileSync(join(runDir, 'geometry.json'), 'utf8'));
 const trajectory = readTrajectory(join(runDir, 'trajectory.csv'));
+// A run that ended with every rod removed (a sink emptied it) has no row at its end, but
+// geometry.json gives that end: the page's last frame, with no rod.
+if (typeof geometry.emptied_at === 'number' && geometry.emptied_at > trajectory[trajectory.length - 1].time) {
+  trajectory.push({ time: geometry.emptied_at, rods: [] });
+}
 const html = resolve(join(runDir, 'viewer.html'));
 if (!existsSync(html)) throw new Error(`${html} is missing: run \`rapier-rods view ${runDir}\` first`);
 const rods = geometry.rods;
@@ -261,8 +266,9 @@ try {
     }
   }
 
-  // Colours by material and by speed at the last frame: the centre takes the page's colour.
-  const last = trajectory[n - 1];
+  // Colours by material and by speed at the last frame with a rod: the centre takes the
+  // page's colour.
+  const last = [...trajectory].reverse().find((f) => f.rods.some(Boolean));
   await hook('setTime', last.time);
   for (const mode of ['material', 'speed']) {
     await hook('setColorMode', mode);

@@ -153,13 +153,16 @@ impl ViewerInput {
                 hint: RUN_HINT,
             });
         }
-        let frames =
+        let mut frames =
             frames::read_trajectory(&trajectory_path, geometry.rods.len()).map_err(|message| {
                 ViewerError::Malformed {
                     path: trajectory_path.clone(),
                     message,
                 }
             })?;
+        if let Some(end) = geometry.emptied_at {
+            frames::end_emptied(&mut frames, end, geometry.rods.len());
+        }
         let title = title_of(dir)?;
         Ok(ViewerInput {
             title,

@@ -535,6 +535,7 @@ mod tests {
                 gravity: [0.0; 3],
                 rods: vec![rod.clone(), rod],
                 walls: vec![],
+                emptied_at: None,
             },
             frames: vec![Frame {
                 time: 0.0,

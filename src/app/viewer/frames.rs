@@ -21,6 +21,29 @@ pub struct Frame {
     pub present: Vec<bool>,
 }
 
+impl Frame {
+    /// The frame at `time` (s) of `rods` rods, none of them present.
+    pub fn empty(time: f64, rods: usize) -> Self {
+        Frame {
+            time,
+            positions: vec![[0.0; 3]; rods],
+            quaternions: vec![[0.0; 4]; rods],
+            speeds: vec![0.0; rods],
+            present: vec![false; rods],
+        }
+    }
+}
+
+/// Ends `frames` with a frame without rods at `end` (s), the time at which the run ended with
+/// every rod removed (`geometry.json`'s `emptied_at`): no sample writes a row without a rod,
+/// so the trajectory's last frame is the last one with a rod. Nothing if `end` is not after
+/// that frame.
+pub fn end_emptied(frames: &mut Vec<Frame>, end: f64, rods: usize) {
+    if frames.last().is_some_and(|last| end > last.time) {
+        frames.push(Frame::empty(end, rods));
+    }
+}
+
 /// Reads the frames of `path` for `rods` rods. Rows of one time form a frame, which holds each
 /// rod of `0..rods` at most once (the others are absent from it); times must increase from
 /// frame to frame. The error names the line and the column at fault (the caller adds the
@@ -84,13 +107,7 @@ pub fn read_trajectory(path: &Path, rods: usize) -> Result<Vec<Frame>, String> {
                     ));
                 }
             }
-            frames.push(Frame {
-                time,
-                positions: vec![[0.0; 3]; rods],
-                quaternions: vec![[0.0; 4]; rods],
-                speeds: vec![0.0; rods],
-                present: vec![false; rods],
-            });
+            frames.push(Frame::empty(time, rods));
         }
         let frame = frames.last_mut().expect("a frame was just started");
         if std::mem::replace(&mut frame.present[rod], true) {
@@ -170,6 +187,20 @@ mod tests {
         assert_eq!(frames[0].quaternions[1], [0.0; 4]);
         assert_eq!(frames[2].positions[0], [0.0; 3]);
         assert_eq!(frames[1].speeds, vec![0.0, 5.0]);
+    }
+
+    #[test]
+    fn a_run_that_ended_empty_ends_with_a_frame_without_rods() {
+        let rows = "0,0,0.5,0,0,0,0,0,1,0,0,0,0,0,0\n\
+                    0.01,0,0.6,0,0,0,0,0,1,0,0,0,0,0,0\n";
+        let mut frames = read("frames-emptied", rows, 1).unwrap();
+        // not after the last frame: left as they are
+        end_emptied(&mut frames, 0.01, 1);
+        assert_eq!(frames.len(), 2);
+        end_emptied(&mut frames, 0.025, 1);
+        assert_eq!(frames.len(), 3);
+        assert_eq!((frames[2].time, &frames[2].present), (0.025, &vec![false]));
+        assert_eq!(frames[2].quaternions[0], [0.0; 4]);
     }
 
     #[test]

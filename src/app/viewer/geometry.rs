@@ -15,6 +15,7 @@
 //! | `rods[i].length` | length L of the cylindrical part, caps excluded (m); the rod's axis is its body's local z |
 //! | `rods[i].material` | the material's name in the scene |
 //! | `rods[i].fixed` | whether the rod is immovable (a fixed body); for a rod removed during the run (a sink's), whether it was inserted fixed |
+//! | `emptied_at` | the simulated time (s) at which the run ended with every rod removed (a sink emptied it); absent if a rod was left. No sample writes a row without a rod, so this is how the viewer knows the run's end |
 //! | `walls[j].kind` | `"plane"`, `"cuboid"` or `"mesh"` |
 //! | `walls[j].material` | the material's name |
 //! | plane `point`, `normal` | a point of the plane (m) and its outward unit normal: the solid is on the side the normal points away from |
@@ -51,6 +52,12 @@ pub struct RunGeometry {
     pub rods: Vec<RodRecord>,
     /// The walls, in registration order.
     pub walls: Vec<WallRecord>,
+    /// The simulated time (s) at which the run ended with every rod removed, `None` if a rod
+    /// was left (or there never was one). A sample writes a row of `trajectory.csv` for each
+    /// rod present, so a run that a sink empties has no row at its end: this gives the
+    /// viewer that end.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub emptied_at: Option<f64>,
 }
 
 /// One rod's shape and kind.
@@ -116,7 +123,7 @@ impl RunGeometry {
     /// The rods and walls of `world`, as they are now (walls do not move in a run).
     pub fn of_world(world: &RodWorld) -> RunGeometry {
         let materials = world.dem.materials();
-        let rods = world
+        let rods: Vec<RodRecord> = world
             .dem
             .rods()
             .enumerate()
@@ -172,6 +179,8 @@ impl RunGeometry {
             format: GEOMETRY_FORMAT.to_string(),
             version: GEOMETRY_VERSION,
             gravity: world.physics.gravity.to_array(),
+            emptied_at: (!rods.is_empty() && world.dem.present_rods().next().is_none())
+                .then(|| world.time()),
             rods,
             walls,
         }
@@ -245,6 +254,9 @@ pub fn check_geometry(g: &RunGeometry) -> Result<(), String> {
         ));
     }
     finite("gravity", &g.gravity)?;
+    if let Some(t) = g.emptied_at {
+        finite("emptied_at", &[t])?;
+    }
     for (i, r) in g.rods.iter().enumerate() {
         if !(r.radius > 0.0 && r.radius.is_finite()) {
             return Err(format!(
