@@ -667,7 +667,14 @@ fn the_recorder_samples_at_its_interval_and_writes_whole() {
     let path = temp("measure.csv");
     rec.write_csv(&path).unwrap();
     let text = std::fs::read_to_string(&path).unwrap();
-    assert!(text.starts_with("time_s,rods,volume_fraction,coordination"));
+    assert_eq!(
+        text.lines().next(),
+        Some(
+            "time_s,rods,volume_fraction,coordination,wall_coordination,s2,director_x,\
+             director_y,director_z,mean_angle_deg,kinetic_translational_J,kinetic_rotational_J,\
+             kinetic_total_J"
+        )
+    );
     assert_eq!(text.lines().count(), due + 1);
     let bad: Result<MeasureSpec, _> = serde_json::from_str(
         r#"{ "region": { "box": { "min": [0,0,0], "max": [1,1,1] } }, "interval": -1 }"#,

@@ -131,6 +131,18 @@ fn a_run_of_t_resumed_for_t_writes_the_bytes_of_a_run_of_2t() {
             saved >= first_wall && first_wall > 0.0,
             "checkpoint wall time {saved} s, first part {first_wall} s"
         );
+        if !bulk.is_empty() {
+            // (by the way) the bulk tables' columns carry their units, as docs/outputs.md says
+            let header = |file: &str| {
+                let text = std::fs::read_to_string(whole.join(file)).unwrap();
+                text.lines().next().map(str::to_string)
+            };
+            assert_eq!(
+                header("sink_drain.csv").as_deref(),
+                Some("time_s,count,mass_kg,mass_rate_kg_s")
+            );
+            assert!(header("measure_core.csv").is_some_and(|h| h.starts_with("time_s,rods,")));
+        }
         ok(&["resume", &s(&checkpoint), "--duration", two_t, "--quiet"]);
         assert!(rows(&split.join("trajectory.csv")) > first_part);
         // (by the way) the energy growth is a fraction of the scene's starting energy: none

@@ -91,6 +91,11 @@ fn run_comings_and_goings(dir: &Path) -> PathBuf {
 /// Runs a scene that a sink empties into `dir/run`: its one rod falls into the sink (removed
 /// near 0.055 s) and the run goes on to 0.08 s without a rod.
 fn run_emptied(dir: &Path) -> PathBuf {
+    run_scene(&emptied_scene(dir), &[], dir)
+}
+
+/// Writes the scene of [`run_emptied`] into `dir`; its path.
+fn emptied_scene(dir: &Path) -> PathBuf {
     let scene = serde_json::json!({
         "name": "a rod taken out, none left",
         "materials": { "brass": "brass", "abs": "abs" },
@@ -108,7 +113,7 @@ fn run_emptied(dir: &Path) -> PathBuf {
     std::fs::create_dir_all(dir).unwrap();
     let path = dir.join("scene.json");
     std::fs::write(&path, scene.to_string()).unwrap();
-    run_scene(&path, &[], dir)
+    path
 }
 
 /// The trajectory's rows: time, rod, then the 13 numbers.
@@ -314,9 +319,9 @@ fn rods_that_come_and_go_are_absent_from_the_frames_that_lack_them() {
     assert_eq!(fixed, vec![false; 4]);
 }
 
-/// A run that a sink empties has no trajectory row at its end; `geometry.json` gives that end,
-/// and the page's last frame is there, with no rod: the rod is not left standing at its last
-/// place.
+/// A run that a sink empties has no trajectory row once its last rod is gone; `geometry.json`
+/// gives its first sample without a rod, and the page's last frame is there, with no rod: the
+/// rod leaves as any rod that a sink takes, not left standing at its last place to the end.
 #[test]
 fn a_run_that_a_sink_empties_ends_with_a_frame_without_rods() {
     let tmp = TempDir::new("emptied");
@@ -326,8 +331,6 @@ fn a_run_that_a_sink_empties_ends_with_a_frame_without_rods() {
     let end = geometry["emptied_at"]
         .as_f64()
         .expect("geometry.json has emptied_at");
-    // the scene's duration, reached by whole steps
-    assert!((end - 0.08).abs() < 1e-5, "emptied at {end}");
     let rows = trajectory_rows(&run);
     let mut times: Vec<f64> = rows.iter().map(|r| r[0]).collect();
     times.dedup();
@@ -336,6 +339,8 @@ fn a_run_that_a_sink_empties_ends_with_a_frame_without_rods() {
         last_row > 0.04 && last_row < 0.07,
         "the rod left at {last_row} s"
     );
+    // the next sample: the scene's interval of 5 ms later (whole steps), well before its end
+    assert!((end - last_row - 0.005).abs() < 1e-5, "emptied at {end}");
     viewer::view(&run, &ViewerOptions::default()).unwrap();
     let data = data_block(&std::fs::read_to_string(run.join("viewer.html")).unwrap());
     let frames = &data["frames"];
@@ -355,6 +360,29 @@ fn a_run_that_a_sink_empties_ends_with_a_frame_without_rods() {
     assert!(quaternion[quaternion.len() - 8..quaternion.len() - 4]
         .iter()
         .any(|&c| c != 0));
+    // stopped while empty and resumed from its checkpoint, the run keeps when that began
+    let split = tmp.0.join("split");
+    let scene = emptied_scene(&split);
+    let part = run_scene(
+        &scene,
+        &["--duration", "0.066", "--checkpoint-every", "0.066"],
+        &split,
+    );
+    let status = cli()
+        .arg("resume")
+        .arg(part.join("checkpoint.json"))
+        .args(["--duration", "0.08", "--quiet"])
+        .output()
+        .unwrap();
+    assert!(
+        status.status.success(),
+        "{}",
+        String::from_utf8_lossy(&status.stderr)
+    );
+    let resumed: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(part.join("geometry.json")).unwrap())
+            .unwrap();
+    assert_eq!(resumed["emptied_at"].as_f64(), Some(end));
     // a run that keeps a rod has no such field
     let kept = run_comings_and_goings(&tmp.0.join("kept"));
     let geometry: serde_json::Value =

@@ -160,8 +160,8 @@ impl ViewerInput {
                     message,
                 }
             })?;
-        if let Some(end) = geometry.emptied_at {
-            frames::end_emptied(&mut frames, end, geometry.rods.len());
+        if let Some(emptied_at) = geometry.emptied_at {
+            frames::push_emptied_frame(&mut frames, emptied_at, geometry.rods.len());
         }
         let title = title_of(dir)?;
         Ok(ViewerInput {

@@ -17,10 +17,10 @@
 //! Files, for a measurement named `core` and a sink named `outlet`:
 //! `measure_core.csv` (the [`crate::app::measure::COLUMNS`]), `measure_core.png` (volume
 //! fraction, coordination, S2 and the mean angle, kinetic energy against time),
-//! `sink_outlet.csv` (`time, count, mass, mass_rate`), `sink_outlet.png` (removed mass and
-//! the mass flow rate against time), `bulk_summary.json` (what each pour placed, each sink's
-//! totals and mean flow rate, each measurement's last sample and the means of its second
-//! half), and `packing.csv` with `packing.write`.
+//! `sink_outlet.csv` (`time_s, count, mass_kg, mass_rate_kg_s`), `sink_outlet.png` (removed
+//! mass and the mass flow rate against time), `bulk_summary.json` (what each pour placed, each
+//! sink's totals and mean flow rate, each measurement's last sample and the means of its
+//! second half), and `packing.csv` with `packing.write`.
 
 mod files;
 

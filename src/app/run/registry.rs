@@ -69,7 +69,7 @@ pub fn recorders(ctx: &RunContext) -> Vec<Box<dyn Recorder>> {
             extent,
         )),
         Box::new(Statistics::new()),
-        Box::new(Geometry::new()),
+        Box::new(Geometry::new(ctx.every(out.sample_interval))),
         Box::new(BulkFiles::new(ctx.bulk.clone())),
         Box::new(EnergyFile::new(ctx.every(out.sample_interval))),
         // more recorders: one line each

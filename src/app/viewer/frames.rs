@@ -34,13 +34,13 @@ impl Frame {
     }
 }
 
-/// Ends `frames` with a frame without rods at `end` (s), the time at which the run ended with
-/// every rod removed (`geometry.json`'s `emptied_at`): no sample writes a row without a rod,
-/// so the trajectory's last frame is the last one with a rod. Nothing if `end` is not after
-/// that frame.
-pub fn end_emptied(frames: &mut Vec<Frame>, end: f64, rods: usize) {
-    if frames.last().is_some_and(|last| end > last.time) {
-        frames.push(Frame::empty(end, rods));
+/// Ends `frames` with a frame without rods at `emptied_at` (s), the first sample without a
+/// rod of a run that ended empty (`geometry.json`'s field): no sample writes a row without a
+/// rod, so the trajectory's last frame is the last one with a rod. Nothing if `emptied_at` is
+/// not after that frame.
+pub fn push_emptied_frame(frames: &mut Vec<Frame>, emptied_at: f64, rods: usize) {
+    if frames.last().is_some_and(|last| emptied_at > last.time) {
+        frames.push(Frame::empty(emptied_at, rods));
     }
 }
 
@@ -195,9 +195,9 @@ mod tests {
                     0.01,0,0.6,0,0,0,0,0,1,0,0,0,0,0,0\n";
         let mut frames = read("frames-emptied", rows, 1).unwrap();
         // not after the last frame: left as they are
-        end_emptied(&mut frames, 0.01, 1);
+        push_emptied_frame(&mut frames, 0.01, 1);
         assert_eq!(frames.len(), 2);
-        end_emptied(&mut frames, 0.025, 1);
+        push_emptied_frame(&mut frames, 0.025, 1);
         assert_eq!(frames.len(), 3);
         assert_eq!((frames[2].time, &frames[2].present), (0.025, &vec![false]));
         assert_eq!(frames[2].quaternions[0], [0.0; 4]);

@@ -15,7 +15,7 @@
 //! | `rods[i].length` | length L of the cylindrical part, caps excluded (m); the rod's axis is its body's local z |
 //! | `rods[i].material` | the material's name in the scene |
 //! | `rods[i].fixed` | whether the rod is immovable (a fixed body); for a rod removed during the run (a sink's), whether it was inserted fixed |
-//! | `emptied_at` | the simulated time (s) at which the run ended with every rod removed (a sink emptied it); absent if a rod was left. No sample writes a row without a rod, so this is how the viewer knows the run's end |
+//! | `emptied_at` | for a run that ended with every rod removed (a sink emptied it), the time (s) of its first sample without a rod; absent if a rod was left (or there never was one). No sample writes a trajectory row without a rod, so this is how the viewer knows when the last rods are gone |
 //! | `walls[j].kind` | `"plane"`, `"cuboid"` or `"mesh"` |
 //! | `walls[j].material` | the material's name |
 //! | plane `point`, `normal` | a point of the plane (m) and its outward unit normal: the solid is on the side the normal points away from |
@@ -52,10 +52,11 @@ pub struct RunGeometry {
     pub rods: Vec<RodRecord>,
     /// The walls, in registration order.
     pub walls: Vec<WallRecord>,
-    /// The simulated time (s) at which the run ended with every rod removed, `None` if a rod
-    /// was left (or there never was one). A sample writes a row of `trajectory.csv` for each
-    /// rod present, so a run that a sink empties has no row at its end: this gives the
-    /// viewer that end.
+    /// For a run that ended with every rod removed (a sink emptied it), the time (s) of its
+    /// first sample without a rod: where its trajectory would have had the frame in which the
+    /// last rods are gone. `None` if a rod was left (or there never was one). A sample writes
+    /// a row of `trajectory.csv` for each rod present, so that frame has no row; this gives
+    /// it to the viewer.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub emptied_at: Option<f64>,
 }
@@ -179,8 +180,7 @@ impl RunGeometry {
             format: GEOMETRY_FORMAT.to_string(),
             version: GEOMETRY_VERSION,
             gravity: world.physics.gravity.to_array(),
-            emptied_at: (!rods.is_empty() && world.dem.present_rods().next().is_none())
-                .then(|| world.time()),
+            emptied_at: None,
             rods,
             walls,
         }
@@ -226,9 +226,17 @@ fn records_of_faces(g: &WallGeometry, pose: &Pose, material: &str) -> Vec<WallRe
     records
 }
 
-/// Writes `geometry.json` for `world` at `path`, whole (temporary name, then rename).
-pub fn write_geometry_json(path: &Path, world: &RodWorld) -> Result<(), OutputError> {
-    let geometry = RunGeometry::of_world(world);
+/// Writes `geometry.json` for `world` at `path`, whole (temporary name, then rename), with
+/// `emptied_at` (s, see [`RunGeometry::emptied_at`]).
+pub fn write_geometry_json(
+    path: &Path,
+    world: &RodWorld,
+    emptied_at: Option<f64>,
+) -> Result<(), OutputError> {
+    let geometry = RunGeometry {
+        emptied_at,
+        ..RunGeometry::of_world(world)
+    };
     // Finite by construction (the run stops on a non-finite rod; walls are checked when
     // built), so serialisation cannot fail on NaN; a failure would still be reported.
     let json = serde_json::to_string_pretty(&geometry).map_err(|e| OutputError::Io {
@@ -254,8 +262,10 @@ pub fn check_geometry(g: &RunGeometry) -> Result<(), String> {
         ));
     }
     finite("gravity", &g.gravity)?;
-    if let Some(t) = g.emptied_at {
-        finite("emptied_at", &[t])?;
+    if let Some(t) = g.emptied_at.filter(|t| !t.is_finite()) {
+        return Err(format!(
+            "emptied_at = {t}: must be a finite time in seconds"
+        ));
     }
     for (i, r) in g.rods.iter().enumerate() {
         if !(r.radius > 0.0 && r.radius.is_finite()) {
