@@ -40,34 +40,57 @@ fn run_chute(dir: &Path, duration: f64) -> PathBuf {
 /// errors if it fails.
 fn run_scene(scene: &Path, args: &[&str], dir: &Path) -> PathBuf {
     let out = dir.join("run");
-    let status = cli()
-        .arg("run")
-        .arg(scene)
-        .arg("--quiet")
-        .args(args)
-        .arg("--out")
-        .arg(&out)
-        .output()
-        .expect("start rapier-rods");
+    succeed(
+        cli()
+            .arg("run")
+            .arg(scene)
+            .arg("--quiet")
+            .args(args)
+            .arg("--out")
+            .arg(&out),
+    );
+    out
+}
+
+/// Runs `command`; panics with its errors if it fails.
+fn succeed(command: &mut Command) {
+    let status = command.output().expect("start rapier-rods");
     assert!(
         status.status.success(),
         "{}",
         String::from_utf8_lossy(&status.stderr)
     );
-    out
+}
+
+/// Writes a scene over a brass-on-ABS floor at z = 0 into `dir/scene.json`, with `fields`
+/// (its rods, pours, sinks) added to the floor, the materials and the timing (0.08 s,
+/// sampled every 5 ms); its path.
+fn floor_scene(dir: &Path, name: &str, fields: serde_json::Value) -> PathBuf {
+    let mut scene = serde_json::json!({
+        "name": name,
+        "materials": { "brass": "brass", "abs": "abs" },
+        "pairs": { "default": { "friction": 0.3, "restitution": 0.6, "tangential": "coulomb" } },
+        "gravity": [0, 0, -9.81],
+        "walls": [ { "point": [0, 0, 0], "normal": [0, 0, 1], "material": "abs" } ],
+        "defaults": { "radius": 0.00198, "length": 0.11704, "material": "brass" },
+        "time_step": "auto",
+        "duration": 0.08,
+        "output": { "sample_interval": 0.005 }
+    });
+    for (key, value) in fields.as_object().expect("fields are an object") {
+        scene[key] = value.clone();
+    }
+    std::fs::create_dir_all(dir).unwrap();
+    let path = dir.join("scene.json");
+    std::fs::write(&path, scene.to_string()).unwrap();
+    path
 }
 
 /// Runs a scene whose rods come and go into `dir/run`: rod 0 lies on the floor throughout,
 /// rod 1 falls into a sink above the floor (removed near 0.055 s), and a pour adds two rods,
 /// from 0.03 s.
 fn run_comings_and_goings(dir: &Path) -> PathBuf {
-    let scene = serde_json::json!({
-        "name": "rods poured in and taken out",
-        "materials": { "brass": "brass", "abs": "abs" },
-        "pairs": { "default": { "friction": 0.3, "restitution": 0.6, "tangential": "coulomb" } },
-        "gravity": [0, 0, -9.81],
-        "walls": [ { "point": [0, 0, 0], "normal": [0, 0, 1], "material": "abs" } ],
-        "defaults": { "radius": 0.00198, "length": 0.11704, "material": "brass" },
+    let fields = serde_json::json!({
         "rods": [
             { "position": [0.0, 0.0, 0.00198], "axis": [1, 0, 0] },
             { "position": [0.3, 0.0, 0.03], "axis": [0, 1, 0] }
@@ -77,15 +100,10 @@ fn run_comings_and_goings(dir: &Path) -> PathBuf {
             "rods": { "radius": 0.00198, "length": 0.11704, "material": "brass" },
             "rate": 100, "start": 0.03, "end": 0.05, "seed": 3
         } ],
-        "sinks": [ { "region": { "box": { "min": [0.2, -0.1, 0.0], "max": [0.4, 0.1, 0.015] } } } ],
-        "time_step": "auto",
-        "duration": 0.08,
-        "output": { "sample_interval": 0.005 }
+        "sinks": [ { "region": { "box": { "min": [0.2, -0.1, 0.0], "max": [0.4, 0.1, 0.015] } } } ]
     });
-    std::fs::create_dir_all(dir).unwrap();
-    let path = dir.join("scene.json");
-    std::fs::write(&path, scene.to_string()).unwrap();
-    run_scene(&path, &[], dir)
+    let scene = floor_scene(dir, "rods poured in and taken out", fields);
+    run_scene(&scene, &[], dir)
 }
 
 /// Runs a scene that a sink empties into `dir/run`: its one rod falls into the sink (removed
@@ -96,24 +114,12 @@ fn run_emptied(dir: &Path) -> PathBuf {
 
 /// Writes the scene of [`run_emptied`] into `dir`; its path.
 fn emptied_scene(dir: &Path) -> PathBuf {
-    let scene = serde_json::json!({
-        "name": "a rod taken out, none left",
-        "materials": { "brass": "brass", "abs": "abs" },
-        "pairs": { "default": { "friction": 0.3, "restitution": 0.6, "tangential": "coulomb" } },
-        "gravity": [0, 0, -9.81],
-        "walls": [ { "point": [0, 0, 0], "normal": [0, 0, 1], "material": "abs" } ],
-        "defaults": { "radius": 0.00198, "length": 0.11704, "material": "brass" },
+    let fields = serde_json::json!({
         // across both floor axes, so that the floor drawn around it is not a thin strip
         "rods": [ { "position": [0.3, 0.0, 0.03], "axis": [1, 1, 0] } ],
-        "sinks": [ { "region": { "box": { "min": [0.2, -0.1, 0.0], "max": [0.4, 0.1, 0.015] } } } ],
-        "time_step": "auto",
-        "duration": 0.08,
-        "output": { "sample_interval": 0.005 }
+        "sinks": [ { "region": { "box": { "min": [0.2, -0.1, 0.0], "max": [0.4, 0.1, 0.015] } } } ]
     });
-    std::fs::create_dir_all(dir).unwrap();
-    let path = dir.join("scene.json");
-    std::fs::write(&path, scene.to_string()).unwrap();
-    path
+    floor_scene(dir, "a rod taken out, none left", fields)
 }
 
 /// The trajectory's rows: time, rod, then the 13 numbers.
@@ -368,17 +374,11 @@ fn a_run_that_a_sink_empties_ends_with_a_frame_without_rods() {
         &["--duration", "0.066", "--checkpoint-every", "0.066"],
         &split,
     );
-    let status = cli()
-        .arg("resume")
-        .arg(part.join("checkpoint.json"))
-        .args(["--duration", "0.08", "--quiet"])
-        .output()
-        .unwrap();
-    assert!(
-        status.status.success(),
-        "{}",
-        String::from_utf8_lossy(&status.stderr)
-    );
+    succeed(cli().arg("resume").arg(part.join("checkpoint.json")).args([
+        "--duration",
+        "0.08",
+        "--quiet",
+    ]));
     let resumed: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(part.join("geometry.json")).unwrap())
             .unwrap();
