@@ -168,6 +168,8 @@ fn a_run_of_t_resumed_for_t_writes_the_bytes_of_a_run_of_2t() {
             "contacts.csv",
             "energy.csv",
             "impacts.csv",
+            // with the stretches of samples without a rod, kept across the checkpoint
+            "geometry.json",
         ];
         names.extend(bulk.iter().copied());
         assert_same(&whole, &split, &names);

@@ -325,47 +325,68 @@ fn rods_that_come_and_go_are_absent_from_the_frames_that_lack_them() {
     assert_eq!(fixed, vec![false; 4]);
 }
 
-/// A run that a sink empties has no trajectory row once its last rod is gone; `geometry.json`
-/// gives its first sample without a rod, and the page's last frame is there, with no rod: the
-/// rod leaves as any rod that a sink takes, not left standing at its last place to the end.
-#[test]
-fn a_run_that_a_sink_empties_ends_with_a_frame_without_rods() {
-    let tmp = TempDir::new("emptied");
-    let run = run_emptied(&tmp.0);
+/// The frames' times and quaternions (`[x, y, z, w]` × 32767 per rod and frame) of `run`'s
+/// page, written anew.
+fn page_frames(run: &Path) -> (Vec<f64>, Vec<i16>) {
+    viewer::view(run, &ViewerOptions::default()).unwrap();
+    let data = data_block(&std::fs::read_to_string(run.join("viewer.html")).unwrap());
+    let frames = &data["frames"];
+    let time = unbase64(frames["time"].as_str().unwrap())
+        .chunks(8)
+        .map(|b| f64::from_le_bytes(b.try_into().unwrap()))
+        .collect();
+    let quaternion = unbase64(frames["quaternion"].as_str().unwrap())
+        .chunks(2)
+        .map(|b| i16::from_le_bytes(b.try_into().unwrap()))
+        .collect();
+    (time, quaternion)
+}
+
+/// `geometry.json`'s stretches of samples without a rod, `[first, last]` (s) each.
+fn empty_samples(run: &Path) -> Vec<[f64; 2]> {
     let geometry: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(run.join("geometry.json")).unwrap()).unwrap();
-    let end = geometry["emptied_at"]
-        .as_f64()
-        .expect("geometry.json has emptied_at");
-    let rows = trajectory_rows(&run);
-    let mut times: Vec<f64> = rows.iter().map(|r| r[0]).collect();
+    serde_json::from_value(geometry["empty_samples"].clone()).unwrap_or_default()
+}
+
+/// The distinct times of `run`'s trajectory rows.
+fn row_times(run: &Path) -> Vec<f64> {
+    let mut times: Vec<f64> = trajectory_rows(run).iter().map(|r| r[0]).collect();
     times.dedup();
+    times
+}
+
+/// A run that a sink empties has no trajectory row once its last rod is gone; `geometry.json`
+/// gives the samples without a rod, and the page has frames without rods at the first and the
+/// last of them: the rod leaves as any rod that a sink takes, not left standing at its last
+/// place to the end.
+#[test]
+fn a_run_that_a_sink_empties_ends_with_frames_without_rods() {
+    let tmp = TempDir::new("emptied");
+    let run = run_emptied(&tmp.0);
+    let times = row_times(&run);
     let last_row = *times.last().unwrap();
     assert!(
         last_row > 0.04 && last_row < 0.07,
         "the rod left at {last_row} s"
     );
-    // the next sample: the scene's interval of 5 ms later (whole steps), well before its end
-    assert!((end - last_row - 0.005).abs() < 1e-5, "emptied at {end}");
-    viewer::view(&run, &ViewerOptions::default()).unwrap();
-    let data = data_block(&std::fs::read_to_string(run.join("viewer.html")).unwrap());
-    let frames = &data["frames"];
-    let time: Vec<f64> = unbase64(frames["time"].as_str().unwrap())
-        .chunks(8)
-        .map(|b| f64::from_le_bytes(b.try_into().unwrap()))
-        .collect();
-    assert_eq!(time.len(), times.len() + 1);
+    let stretches = empty_samples(&run);
+    assert_eq!(stretches.len(), 1, "{stretches:?}");
+    let [first, last] = stretches[0];
+    // the next sample, the scene's interval of 5 ms later (whole steps), to its end at 0.08 s
+    assert!(
+        (first - last_row - 0.005).abs() < 1e-5,
+        "emptied at {first}"
+    );
+    assert!((last - 0.08).abs() < 1e-5, "ended at {last}");
+    let (time, quaternion) = page_frames(&run);
+    assert_eq!(time.len(), times.len() + 2);
     assert_eq!(time[..times.len()], times[..]);
-    assert_eq!(*time.last().unwrap(), end);
-    let quaternion: Vec<i16> = unbase64(frames["quaternion"].as_str().unwrap())
-        .chunks(2)
-        .map(|b| i16::from_le_bytes(b.try_into().unwrap()))
-        .collect();
+    assert_eq!(time[times.len()..], [first, last]);
     assert_eq!(quaternion.len(), 4 * time.len());
-    assert!(quaternion[quaternion.len() - 4..].iter().all(|&c| c == 0));
-    assert!(quaternion[quaternion.len() - 8..quaternion.len() - 4]
-        .iter()
-        .any(|&c| c != 0));
+    let n = quaternion.len();
+    assert!(quaternion[n - 8..].iter().all(|&c| c == 0));
+    assert!(quaternion[n - 12..n - 8].iter().any(|&c| c != 0));
     // stopped while empty and resumed from its checkpoint, the run keeps when that began
     let split = tmp.0.join("split");
     let scene = emptied_scene(&split);
@@ -379,16 +400,44 @@ fn a_run_that_a_sink_empties_ends_with_a_frame_without_rods() {
         "0.08",
         "--quiet",
     ]));
-    let resumed: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(part.join("geometry.json")).unwrap())
-            .unwrap();
-    assert_eq!(resumed["emptied_at"].as_f64(), Some(end));
-    // a run that keeps a rod has no such field
+    assert_eq!(empty_samples(&part), stretches);
+    // a run that keeps a rod throughout has no such field
     let kept = run_comings_and_goings(&tmp.0.join("kept"));
-    let geometry: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(kept.join("geometry.json")).unwrap())
-            .unwrap();
-    assert!(geometry.get("emptied_at").is_none());
+    let geometry = std::fs::read_to_string(kept.join("geometry.json")).unwrap();
+    assert!(!geometry.contains("empty_samples"));
+}
+
+/// A scene that starts empty and fills from a pour has frames without rods before its first
+/// rod, at the first and last sample without one, as the run that a sink then empties does at
+/// its end.
+#[test]
+fn samples_before_a_pour_are_frames_without_rods() {
+    let tmp = TempDir::new("pour-first");
+    let fields = serde_json::json!({
+        "pour": [ {
+            "region": { "box": { "min": [0.25, -0.05, 0.02], "max": [0.35, 0.05, 0.03] } },
+            "rods": { "radius": 0.00198, "length": 0.11704, "material": "brass" },
+            "rate": 100, "start": 0.02, "end": 0.03, "seed": 5
+        } ],
+        "sinks": [ { "region": { "box": { "min": [0.2, -0.1, 0.0], "max": [0.4, 0.1, 0.015] } } } ]
+    });
+    let scene = floor_scene(&tmp.0, "poured into a sink", fields);
+    let run = run_scene(&scene, &[], &tmp.0);
+    let times = row_times(&run);
+    let stretches = empty_samples(&run);
+    assert_eq!(stretches.len(), 2, "{stretches:?}");
+    // from the first sample to the last before the pour's rod
+    assert_eq!(stretches[0][0], 0.0);
+    assert!(
+        (times[0] - stretches[0][1] - 0.005).abs() < 1e-5,
+        "{stretches:?}, {times:?}"
+    );
+    let (time, quaternion) = page_frames(&run);
+    assert_eq!(time[..2], stretches[0]);
+    assert_eq!(time[2..2 + times.len()], times[..]);
+    assert_eq!(time[2 + times.len()..], stretches[1]);
+    assert!(quaternion[..8].iter().all(|&c| c == 0));
+    assert!(quaternion[8..12].iter().any(|&c| c != 0));
 }
 
 #[test]

@@ -87,11 +87,13 @@ const hueGap = (a, b) => Math.min(Math.abs(a - b), 360 - Math.abs(a - b));
 
 const geometry = JSON.parse(readFileSync(join(runDir, 'geometry.json'), 'utf8'));
 const trajectory = readTrajectory(join(runDir, 'trajectory.csv'));
-// A run that ended with every rod removed (a sink emptied it) has no row at its end, but
-// geometry.json gives that end: the page's last frame, with no rod.
-if (typeof geometry.emptied_at === 'number' && geometry.emptied_at > trajectory[trajectory.length - 1].time) {
-  trajectory.push({ time: geometry.emptied_at, rods: [] });
+// Samples that had no rod (before a pour, after a sink emptied the run) have no row, but
+// geometry.json gives their stretches: the page has a frame without rods at the first and the
+// last sample of each.
+for (const time of new Set((geometry.empty_samples || []).flat())) {
+  if (!trajectory.some((f) => f.time === time)) trajectory.push({ time, rods: [] });
 }
+trajectory.sort((a, b) => a.time - b.time);
 const html = resolve(join(runDir, 'viewer.html'));
 if (!existsSync(html)) throw new Error(`${html} is missing: run \`rapier-rods view ${runDir}\` first`);
 const rods = geometry.rods;

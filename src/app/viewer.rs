@@ -160,9 +160,7 @@ impl ViewerInput {
                     message,
                 }
             })?;
-        if let Some(emptied_at) = geometry.emptied_at {
-            frames::push_emptied_frame(&mut frames, emptied_at, geometry.rods.len());
-        }
+        frames::add_empty_frames(&mut frames, &geometry.empty_samples, geometry.rods.len());
         let title = title_of(dir)?;
         Ok(ViewerInput {
             title,

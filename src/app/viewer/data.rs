@@ -5,7 +5,7 @@
 //!
 //! | field | type | count | meaning |
 //! |---|---|---|---|
-//! | `time` | f64 | F | frame time (s): the trajectory's sample times, and `geometry.json`'s `emptied_at` for a run that ended empty |
+//! | `time` | f64 | F | frame time (s): the trajectory's sample times, and those of `geometry.json`'s `empty_samples` that bound a stretch without a rod |
 //! | `position` | f32 | F × N × 3 | rod centre minus `origin` (m) |
 //! | `quaternion` | i16 | F × N × 4 | `[x, y, z, w]` × 32767, rounded (the page renormalises); `[0, 0, 0, 0]`: the rod is absent from the frame |
 //! | `speed` | f32 | F × N | speed of the centre (m/s) |
@@ -535,7 +535,7 @@ mod tests {
                 gravity: [0.0; 3],
                 rods: vec![rod.clone(), rod],
                 walls: vec![],
-                emptied_at: None,
+                empty_samples: Vec::new(),
             },
             frames: vec![Frame {
                 time: 0.0,

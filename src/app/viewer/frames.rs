@@ -34,14 +34,25 @@ impl Frame {
     }
 }
 
-/// Ends `frames` with a frame without rods at `emptied_at` (s), the first sample without a
-/// rod of a run that ended empty (`geometry.json`'s field): no sample writes a row without a
-/// rod, so the trajectory's last frame is the last one with a rod. Nothing if `emptied_at` is
-/// not after that frame.
-pub fn push_emptied_frame(frames: &mut Vec<Frame>, emptied_at: f64, rods: usize) {
-    if frames.last().is_some_and(|last| emptied_at > last.time) {
-        frames.push(Frame::empty(emptied_at, rods));
+/// Adds to `frames` a frame without rods at the first and the last sample of each stretch in
+/// `empty_samples` (s, `geometry.json`'s field): no sample writes a row without a rod, so the
+/// trajectory has no frame there, and the page would otherwise slide from the rods before the
+/// stretch to those after it. Times that `frames` already has are left as they are.
+pub fn add_empty_frames(frames: &mut Vec<Frame>, empty_samples: &[[f64; 2]], rods: usize) {
+    let mut times: Vec<f64> = empty_samples.iter().flatten().copied().collect();
+    times.sort_by(f64::total_cmp);
+    times.dedup();
+    // the trajectory's frames are in time order: looked up, not scanned
+    let from_trajectory = frames.len();
+    for time in times {
+        let known = frames[..from_trajectory]
+            .binary_search_by(|f| f.time.total_cmp(&time))
+            .is_ok();
+        if !known {
+            frames.push(Frame::empty(time, rods));
+        }
     }
+    frames.sort_by(|a, b| a.time.total_cmp(&b.time));
 }
 
 /// Reads the frames of `path` for `rods` rods. Rows of one time form a frame, which holds each
@@ -190,17 +201,25 @@ mod tests {
     }
 
     #[test]
-    fn a_run_that_ended_empty_ends_with_a_frame_without_rods() {
-        let rows = "0,0,0.5,0,0,0,0,0,1,0,0,0,0,0,0\n\
-                    0.01,0,0.6,0,0,0,0,0,1,0,0,0,0,0,0\n";
-        let mut frames = read("frames-emptied", rows, 1).unwrap();
-        // not after the last frame: left as they are
-        push_emptied_frame(&mut frames, 0.01, 1);
-        assert_eq!(frames.len(), 2);
-        push_emptied_frame(&mut frames, 0.025, 1);
-        assert_eq!(frames.len(), 3);
-        assert_eq!((frames[2].time, &frames[2].present), (0.025, &vec![false]));
-        assert_eq!(frames[2].quaternions[0], [0.0; 4]);
+    fn samples_without_a_rod_become_frames_without_rods() {
+        // the rod is poured in at 0.01 s and taken out after 0.02 s, and the run goes on
+        let rows = "0.01,0,0.5,0,0,0,0,0,1,0,0,0,0,0,0\n\
+                    0.02,0,0.6,0,0,0,0,0,1,0,0,0,0,0,0\n";
+        let mut frames = read("frames-empty-samples", rows, 1).unwrap();
+        add_empty_frames(
+            &mut frames,
+            &[[0.0, 0.005], [0.025, 0.025], [0.03, 0.04]],
+            1,
+        );
+        let times: Vec<f64> = frames.iter().map(|f| f.time).collect();
+        assert_eq!(times, vec![0.0, 0.005, 0.01, 0.02, 0.025, 0.03, 0.04]);
+        let present: Vec<bool> = frames.iter().map(|f| f.present[0]).collect();
+        assert_eq!(present, vec![false, false, true, true, false, false, false]);
+        assert_eq!(frames[4].quaternions[0], [0.0; 4]);
+        // a time the trajectory has keeps its frame
+        add_empty_frames(&mut frames, &[[0.02, 0.02]], 1);
+        assert_eq!(frames.len(), 7);
+        assert!(frames[3].present[0]);
     }
 
     #[test]

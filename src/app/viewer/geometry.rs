@@ -15,7 +15,7 @@
 //! | `rods[i].length` | length L of the cylindrical part, caps excluded (m); the rod's axis is its body's local z |
 //! | `rods[i].material` | the material's name in the scene |
 //! | `rods[i].fixed` | whether the rod is immovable (a fixed body); for a rod removed during the run (a sink's), whether it was inserted fixed |
-//! | `emptied_at` | for a run that ended with every rod removed (a sink emptied it), the time (s) of its first sample without a rod; absent if a rod was left (or there never was one). No sample writes a trajectory row without a rod, so this is how the viewer knows when the last rods are gone |
+//! | `empty_samples` | the stretches of samples that had no rod (before a pour, after a sink emptied the run), each `[first, last]` sample time (s); absent if every sample had one. No sample writes a trajectory row without a rod, so this is how the viewer knows when there was none |
 //! | `walls[j].kind` | `"plane"`, `"cuboid"` or `"mesh"` |
 //! | `walls[j].material` | the material's name |
 //! | plane `point`, `normal` | a point of the plane (m) and its outward unit normal: the solid is on the side the normal points away from |
@@ -52,13 +52,12 @@ pub struct RunGeometry {
     pub rods: Vec<RodRecord>,
     /// The walls, in registration order.
     pub walls: Vec<WallRecord>,
-    /// For a run that ended with every rod removed (a sink emptied it), the time (s) of its
-    /// first sample without a rod: where its trajectory would have had the frame in which the
-    /// last rods are gone. `None` if a rod was left (or there never was one). A sample writes
-    /// a row of `trajectory.csv` for each rod present, so that frame has no row; this gives
-    /// it to the viewer.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub emptied_at: Option<f64>,
+    /// The stretches of samples that had no rod, each its first and last sample time (s): a
+    /// scene that starts empty before a pour, a run a sink empties. A sample writes a row of
+    /// `trajectory.csv` for each rod present, so these samples have none; this gives them to
+    /// the viewer. Empty (and not written) if every sample had a rod.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub empty_samples: Vec<[f64; 2]>,
 }
 
 /// One rod's shape and kind.
@@ -180,7 +179,7 @@ impl RunGeometry {
             format: GEOMETRY_FORMAT.to_string(),
             version: GEOMETRY_VERSION,
             gravity: world.physics.gravity.to_array(),
-            emptied_at: None,
+            empty_samples: Vec::new(),
             rods,
             walls,
         }
@@ -227,14 +226,15 @@ fn records_of_faces(g: &WallGeometry, pose: &Pose, material: &str) -> Vec<WallRe
 }
 
 /// Writes `geometry.json` for `world` at `path`, whole (temporary name, then rename), with
-/// `emptied_at` (s, see [`RunGeometry::emptied_at`]).
+/// the stretches of samples without a rod, `empty_samples` (s, see
+/// [`RunGeometry::empty_samples`]).
 pub fn write_geometry_json(
     path: &Path,
     world: &RodWorld,
-    emptied_at: Option<f64>,
+    empty_samples: &[[f64; 2]],
 ) -> Result<(), OutputError> {
     let geometry = RunGeometry {
-        emptied_at,
+        empty_samples: empty_samples.to_vec(),
         ..RunGeometry::of_world(world)
     };
     // Finite by construction (the run stops on a non-finite rod; walls are checked when
@@ -262,10 +262,13 @@ pub fn check_geometry(g: &RunGeometry) -> Result<(), String> {
         ));
     }
     finite("gravity", &g.gravity)?;
-    if let Some(t) = g.emptied_at.filter(|t| !t.is_finite()) {
-        return Err(format!(
-            "emptied_at = {t}: must be a finite time in seconds"
-        ));
+    for (i, &[first, last]) in g.empty_samples.iter().enumerate() {
+        if !(first.is_finite() && last.is_finite() && first <= last) {
+            return Err(format!(
+                "empty_samples[{i}] = [{first}, {last}]: must be two finite times in seconds, \
+                 the first no later than the last"
+            ));
+        }
     }
     for (i, r) in g.rods.iter().enumerate() {
         if !(r.radius > 0.0 && r.radius.is_finite()) {
