@@ -401,6 +401,30 @@ fn a_run_that_a_sink_empties_ends_with_frames_without_rods() {
         "--quiet",
     ]));
     assert_eq!(empty_samples(&part), stretches);
+    // a checkpoint whose stretches are not a list of times is refused, naming them
+    let bad = tmp.0.join("bad");
+    let part = run_scene(
+        &emptied_scene(&bad),
+        &["--duration", "0.066", "--checkpoint-every", "0.066"],
+        &bad,
+    );
+    let checkpoint = part.join("checkpoint.json");
+    let mut saved: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&checkpoint).unwrap()).unwrap();
+    saved["recorders"]["geometry"]["empty"] = serde_json::json!("x");
+    std::fs::write(&checkpoint, saved.to_string()).unwrap();
+    let refused = cli()
+        .arg("resume")
+        .arg(&checkpoint)
+        .args(["--duration", "0.08", "--quiet"])
+        .output()
+        .unwrap();
+    let message = String::from_utf8_lossy(&refused.stderr);
+    assert!(!refused.status.success(), "{message}");
+    assert!(
+        message.contains("geometry.json") && message.contains("\"empty\": invalid type"),
+        "{message}"
+    );
     // a run that keeps a rod throughout has no such field
     let kept = run_comings_and_goings(&tmp.0.join("kept"));
     let geometry = std::fs::read_to_string(kept.join("geometry.json")).unwrap();
