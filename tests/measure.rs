@@ -518,8 +518,26 @@ fn a_sink_removes_and_counts_the_rods_that_enter_it() {
     let path = temp("sink.csv");
     sink.write_csv(&path).unwrap();
     let text = std::fs::read_to_string(path).unwrap();
-    assert!(text.starts_with("time_s,count,mass_kg\n"));
-    assert_eq!(text.lines().count(), s.len() + 1);
+    let mut lines = text.lines();
+    assert_eq!(lines.next(), Some("time_s,count,mass_kg,mass_rate_kg_s"));
+    let rows: Vec<Vec<&str>> = lines.map(|l| l.split(',').collect()).collect();
+    assert_eq!(rows.len(), s.len());
+    // the rate column: rods taken since the previous row, times one rod's mass (from its
+    // shape), over the rows' time step; empty on the first row
+    assert_eq!(rows[0][3], "");
+    let mut rates_with_a_rod = 0;
+    for pair in rows.windows(2) {
+        let value = |row: &[&str], k: usize| row[k].parse::<f64>().unwrap();
+        let taken = value(&pair[1], 1) - value(&pair[0], 1);
+        let expected = taken * m / (value(&pair[1], 0) - value(&pair[0], 0));
+        let rate = value(&pair[1], 3);
+        assert!(
+            (rate - expected).abs() <= 1e-9 * expected.abs().max(m),
+            "{rate} against {expected}"
+        );
+        rates_with_a_rod += usize::from(taken > 0.0);
+    }
+    assert!(rates_with_a_rod >= 2, "{rates_with_a_rod}");
 }
 
 #[test]

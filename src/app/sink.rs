@@ -162,14 +162,37 @@ impl Sink {
         &self.series
     }
 
-    /// Writes the series as CSV (`time_s,count,mass_kg`), whole.
+    /// Writes the series as CSV, whole: `time_s,count,mass_kg,mass_rate_kg_s`, the rate being
+    /// the removed mass's increase since the previous sample over the time between them
+    /// ([`mass_rates`]; empty on the first row).
     pub fn write_csv(&self, path: &Path) -> Result<(), OutputError> {
+        let series = &self.series;
         write_atomic(path, |out| {
-            writeln!(out, "time_s,count,mass_kg")?;
-            for s in &self.series {
-                writeln!(out, "{},{},{}", fmt_num(s.time), s.count, fmt_num(s.mass))?;
+            writeln!(out, "time_s,count,mass_kg,mass_rate_kg_s")?;
+            for (s, (_, rate)) in series.iter().zip(mass_rates(series)) {
+                writeln!(
+                    out,
+                    "{},{},{},{}",
+                    fmt_num(s.time),
+                    s.count,
+                    fmt_num(s.mass),
+                    rate.map(fmt_num).unwrap_or_default()
+                )?;
             }
             Ok(())
         })
     }
+}
+
+/// Each sample's time (s) and the mass flow rate (kg/s) since the previous sample, `None` for
+/// the first (and for a sample at the same time as the previous one).
+pub fn mass_rates(series: &[FlowSample]) -> impl Iterator<Item = (f64, Option<f64>)> + '_ {
+    series.iter().enumerate().map(|(k, s)| {
+        let rate = k
+            .checked_sub(1)
+            .map(|j| &series[j])
+            .filter(|p| s.time > p.time)
+            .map(|p| (s.mass - p.mass) / (s.time - p.time));
+        (s.time, rate)
+    })
 }

@@ -2,8 +2,9 @@
 
 use super::BulkRun;
 use crate::app::measure::{flow_rate, FlowSample, MeasureRow};
-use crate::app::output::{fmt_num, palette, plot_panels_own_y, write_atomic, OutputError, Series};
+use crate::app::output::{palette, plot_panels_own_y, write_atomic, OutputError, Series};
 use crate::app::packing::{packing_from_world, write_packing};
+use crate::app::sink::mass_rates;
 use crate::world::RodWorld;
 use serde::Serialize;
 use std::path::{Path, PathBuf};
@@ -172,7 +173,7 @@ pub(super) fn write_all(
     }
     for (name, sink) in &run.sinks {
         let csv = dir.join(format!("sink_{name}.csv"));
-        write_sink_csv(&csv, sink.series())?;
+        sink.write_csv(&csv)?;
         written.push(csv);
         if sink.series().len() >= 2 {
             let png = dir.join(format!("sink_{name}.png"));
@@ -192,35 +193,6 @@ pub(super) fn write_all(
     Ok(written)
 }
 
-/// The mass flow rate between consecutive samples (kg/s), `None` for the first.
-fn rates(series: &[FlowSample]) -> impl Iterator<Item = (f64, Option<f64>)> + '_ {
-    series.iter().enumerate().map(|(k, s)| {
-        let rate = k
-            .checked_sub(1)
-            .map(|j| &series[j])
-            .filter(|p| s.time > p.time)
-            .map(|p| (s.mass - p.mass) / (s.time - p.time));
-        (s.time, rate)
-    })
-}
-
-fn write_sink_csv(path: &Path, series: &[FlowSample]) -> Result<(), OutputError> {
-    write_atomic(path, |out| {
-        writeln!(out, "time_s,count,mass_kg,mass_rate_kg_s")?;
-        for (s, (_, rate)) in series.iter().zip(rates(series)) {
-            writeln!(
-                out,
-                "{},{},{},{}",
-                fmt_num(s.time),
-                s.count,
-                fmt_num(s.mass),
-                rate.map(fmt_num).unwrap_or_default()
-            )?;
-        }
-        Ok(())
-    })
-}
-
 fn line(label: &str, points: Vec<(f64, f64)>, k: usize) -> Series {
     Series {
         label: label.to_string(),
@@ -232,7 +204,7 @@ fn line(label: &str, points: Vec<(f64, f64)>, k: usize) -> Series {
 
 fn plot_sink(path: &Path, name: &str, series: &[FlowSample]) -> Result<(), OutputError> {
     let mass = series.iter().map(|s| (s.time, s.mass * 1e3)).collect();
-    let rate = rates(series)
+    let rate = mass_rates(series)
         .filter_map(|(t, r)| r.map(|r| (t, r * 1e3)))
         .collect::<Vec<_>>();
     let mut panels = vec![(
