@@ -30,8 +30,10 @@ fn short_chute_run_writes_consistent_files() {
         let dir = std::path::Path::new(env!("CARGO_TARGET_TMPDIR"))
             .join(format!("rapier-rods-chute-{model:?}"));
         let _ = std::fs::remove_dir_all(&dir);
+        // not a multiple of the sample intervals (0.005 s, contacts 0.01 s): the last step is
+        // sampled as the run's end
         let duration = if model == ContactModel::Paper {
-            0.05
+            0.047
         } else {
             0.2
         };
@@ -66,6 +68,29 @@ fn short_chute_run_writes_consistent_files() {
             let cols: Vec<f64> = row.split(',').map(|c| c.parse::<f64>().unwrap()).collect();
             assert_eq!(cols.len(), 15);
             assert!(cols.iter().all(|c| c.is_finite()));
+        }
+        // both tables sample the run's last step too (outputs.md): the contacts the run ends
+        // with (the rods rest on the chute) are at the trajectory's last time
+        let last_time = |file: &str| {
+            let text = std::fs::read_to_string(dir.join(file)).unwrap();
+            let row = text.lines().last().unwrap().to_string();
+            row.split(',').next().unwrap().parse::<f64>().unwrap()
+        };
+        let end = last_time("trajectory.csv");
+        assert!((end - duration).abs() < 0.01 * duration, "{end}");
+        assert_eq!(last_time("contacts.csv"), end, "{model:?}");
+        // the friction force: the DEM's at each contact; rapier's solver reports none at a
+        // point (one friction constraint per manifold), so the field is empty, not 0
+        let contacts = std::fs::read_to_string(dir.join("contacts.csv")).unwrap();
+        let tangential: Vec<&str> = contacts
+            .lines()
+            .skip(1)
+            .map(|row| row.split(',').nth(6).unwrap())
+            .collect();
+        assert!(!tangential.is_empty());
+        match model {
+            ContactModel::Paper => assert!(tangential.iter().all(|t| t.parse::<f64>().is_ok())),
+            ContactModel::Rapier => assert!(tangential.iter().all(|t| t.is_empty())),
         }
         let summary: serde_json::Value =
             serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap())

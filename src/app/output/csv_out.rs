@@ -40,8 +40,10 @@ pub struct ContactSample {
     pub overlap: f64,
     /// Magnitude of the normal contact force (N).
     pub normal_force: f64,
-    /// Magnitude of the tangential (friction) force (N).
-    pub tangential_force: f64,
+    /// Magnitude of the tangential (friction) force (N); `None` where it is not known (rapier's
+    /// default friction solves one constraint per manifold and reports no force at a point),
+    /// written as an empty field.
+    pub tangential_force: Option<f64>,
     /// Contact point in world coordinates (m).
     pub point: [f64; 3],
 }
@@ -243,7 +245,7 @@ impl CsvStream {
     /// Appends one contact row (see [`write_contacts_csv`] for the columns).
     pub fn write_contact(&mut self, r: &ContactSample) -> Result<(), OutputError> {
         let named = contact_values(r);
-        if let Some((name, v)) = first_non_finite(&named) {
+        if let Some((name, v)) = first_non_finite_given(&named) {
             return Err(csv_error(
                 &self.path,
                 format!(
@@ -260,7 +262,9 @@ impl CsvStream {
         }
         for (_, v) in &named[1..] {
             self.line.push(',');
-            push_num(&mut self.line, *v);
+            if let Some(v) = v {
+                push_num(&mut self.line, *v);
+            }
         }
         self.line.push('\n');
         self.write_line(true)
@@ -308,17 +312,25 @@ fn trajectory_values(r: &RodSample) -> [(&'static str, f64); 14] {
     ]
 }
 
-fn contact_values(r: &ContactSample) -> [(&'static str, f64); 7] {
+/// The numbers of a contact row, named by their columns; `None` is an empty field.
+fn contact_values(r: &ContactSample) -> [(&'static str, Option<f64>); 7] {
     let [px, py, pz] = r.point;
     [
-        ("time_s", r.time),
-        ("overlap_m", r.overlap),
-        ("normal_force_N", r.normal_force),
+        ("time_s", Some(r.time)),
+        ("overlap_m", Some(r.overlap)),
+        ("normal_force_N", Some(r.normal_force)),
         ("tangential_force_N", r.tangential_force),
-        ("px_m", px),
-        ("py_m", py),
-        ("pz_m", pz),
+        ("px_m", Some(px)),
+        ("py_m", Some(py)),
+        ("pz_m", Some(pz)),
     ]
+}
+
+/// The first of `values` given and not finite, with its column.
+fn first_non_finite_given<'a>(values: &[(&'a str, Option<f64>)]) -> Option<(&'a str, f64)> {
+    values
+        .iter()
+        .find_map(|(name, v)| v.filter(|v| !v.is_finite()).map(|v| (*name, v)))
 }
 
 /// Writes the trajectory table: one row per sample, in the order given, under the
@@ -357,7 +369,7 @@ pub fn write_contacts_csv(path: &Path, rows: &[ContactSample]) -> Result<(), Out
     let mut records = Vec::with_capacity(rows.len());
     for (i, r) in rows.iter().enumerate() {
         let named = contact_values(r);
-        if let Some((name, v)) = first_non_finite(&named) {
+        if let Some((name, v)) = first_non_finite_given(&named) {
             return Err(csv_error(
                 path,
                 format!(
@@ -371,7 +383,11 @@ pub fn write_contacts_csv(path: &Path, rows: &[ContactSample]) -> Result<(), Out
         rec.push(r.body1.clone());
         rec.push(r.body2.clone());
         rec.push(r.pattern.clone());
-        rec.extend(named[1..].iter().map(|(_, v)| fmt_num(*v)));
+        rec.extend(
+            named[1..]
+                .iter()
+                .map(|(_, v)| v.map(fmt_num).unwrap_or_default()),
+        );
         records.push(rec);
     }
     write_table(path, &CONTACTS_HEADER, records)
@@ -401,7 +417,7 @@ mod tests {
             pattern: "end-side".to_string(),
             overlap: 2.0e-6,
             normal_force: 0.35,
-            tangential_force: 0.07,
+            tangential_force: (i != 1).then_some(0.07),
             point: [0.1, 0.0, 0.002],
         }
     }
@@ -444,6 +460,10 @@ mod tests {
         assert_eq!(&recs[1][1], "rod1");
         assert_eq!(&recs[1][2], "plane, bottom");
         assert_eq!(recs[1][5].parse::<f64>().unwrap(), 0.35);
+        // an unknown tangential force (row 1) is an empty field, a known one its value
+        assert_eq!(&recs[1][6], "");
+        assert_eq!(recs[0][6].parse::<f64>().unwrap(), 0.07);
+        assert_eq!(recs[1].len(), CONTACTS_HEADER.len());
     }
 
     #[test]

@@ -63,6 +63,11 @@ impl Recorder for Contacts {
         self.every
     }
 
+    /// As the trajectory: the contacts the run ends with are in the table.
+    fn at_end(&self) -> bool {
+        true
+    }
+
     fn start(&mut self, dir: Option<&Path>, _frame: &Frame) -> Result<(), RunError> {
         if let Some(dir) = dir {
             self.csv = Some(CsvStream::create(&dir.join(CSV), &CONTACTS_HEADER)?);
@@ -91,7 +96,7 @@ impl Recorder for Contacts {
                         pattern: c.pattern().name().to_string(),
                         overlap: c.forces.overlap,
                         normal_force: c.forces.normal_force,
-                        tangential_force: c.forces.tangential_force.length(),
+                        tangential_force: Some(c.forces.tangential_force.length()),
                         point: c.forces.point.to_array(),
                     })?;
                 }
@@ -125,7 +130,9 @@ impl Recorder for Contacts {
                             pattern: "rapier".to_string(),
                             overlap,
                             normal_force: impulse / dt,
-                            tangential_force: 0.0,
+                            // rapier's default friction (`FrictionModel::Simplified`) solves one
+                            // constraint per manifold: no force at a point to report
+                            tangential_force: None,
                             point: point.to_array(),
                         })?;
                     }
