@@ -138,4 +138,42 @@ fn bad_flags_and_files_are_named() {
         "{err}"
     );
     assert!(!out_dir.exists(), "a run was made");
+
+    // a bad value in the second scene: refused before the first scene runs, naming its file
+    let good = std::fs::read_to_string(scene("chute_brass_a.json")).unwrap();
+    let bad = good.replacen(
+        r#"{ "position": [0.15, 0.04, 1.98e-3], "axis": [0, 1, 0] }"#,
+        r#"{ "position": [0.15, 0.04, 1.98e-3], "axis": [0, 1, 0], "radius": -0.002 }"#,
+        1,
+    );
+    assert_ne!(bad, good);
+    let (first, second) = (tmp.join("good.json"), tmp.join("bad.json"));
+    std::fs::write(&first, good).unwrap();
+    std::fs::write(&second, bad).unwrap();
+    let compare = |out_dir: &std::path::Path| {
+        cli()
+            .args(["compare", first.to_str().unwrap(), second.to_str().unwrap()])
+            .args(["--duration", "0.002", "--out"])
+            .arg(out_dir)
+            .output()
+            .unwrap()
+    };
+    let out = compare(&out_dir);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{err}");
+    assert!(err.contains("bad.json: rods[1].radius = -0.002"), "{err}");
+    assert!(!out_dir.exists(), "a run was made");
+    // so is a second scene whose run folder holds an earlier run
+    std::fs::write(&second, std::fs::read(&first).unwrap()).unwrap();
+    let earlier = out_dir.join("bad_rapier");
+    std::fs::create_dir_all(&earlier).unwrap();
+    std::fs::write(earlier.join("summary.json"), "{}").unwrap();
+    let out = compare(&out_dir);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{err}");
+    assert!(
+        err.contains("bad.json") && err.contains("holds an earlier run's files"),
+        "{err}"
+    );
+    assert!(!out_dir.join("good_paper").exists(), "a run was made");
 }

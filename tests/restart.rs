@@ -341,6 +341,9 @@ fn a_folder_holding_a_run_is_refused_unless_forced() {
         "--quiet",
     ]);
     std::fs::write(dir.join("notes.txt"), "mine").unwrap();
+    // the earlier run's replay: kept beside the next run, it would replay the old one
+    ok(&["view", &s(&dir)]);
+    assert!(dir.join("viewer.html").is_file());
     let again = cli(&[
         "run",
         &scene,
@@ -366,8 +369,10 @@ fn a_folder_holding_a_run_is_refused_unless_forced() {
         "--quiet",
         "--force",
     ]);
-    // the earlier run's files are gone (its checkpoint, its rows), the user's file stays
+    // the earlier run's files are gone (its checkpoint, its rows, its replay), the user's
+    // file stays
     assert!(!dir.join("checkpoint.json").exists());
+    assert!(!dir.join("viewer.html").exists());
     let table = std::fs::read_to_string(dir.join("trajectory.csv")).unwrap();
     let last: f64 = table
         .lines()

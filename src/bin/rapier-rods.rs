@@ -4,7 +4,8 @@
 
 use clap::{Parser, Subcommand, ValueEnum};
 use rapier_rods::app::run::{
-    resume_run, run_scene, signal, write_comparison, LabelledRun, RunOptions, RunResult, RunStatus,
+    check_run, resume_run, run_scene, signal, write_comparison, LabelledRun, RunOptions, RunResult,
+    RunStatus,
 };
 use rapier_rods::app::scene::Scene;
 use rapier_rods::app::sweep::{self, runner, Mode, SweepError, SweepOptions};
@@ -315,29 +316,38 @@ fn execute(command: Command) -> Result<i32, Box<dyn std::error::Error>> {
         } => {
             check_duration(duration)?;
             check_distinct_names(&scenes)?;
-            let mut runs = Vec::new();
+            let laws = [
+                (ContactModel::Paper, "paper"),
+                (ContactModel::Rapier, "rapier"),
+            ];
+            let options = |path: &Path, (model, name): (ContactModel, &str)| RunOptions {
+                model,
+                out_dir: Some(out.join(format!("{}_{name}", stem(path)))),
+                progress: true,
+                progress_group: None,
+                duration,
+                label: Some(format!("{} ({name})", stem(path))),
+                force,
+                ..RunOptions::default()
+            };
+            // every scene and run folder is checked before the first run, and an error names
+            // its scene file: a bad second scene must not cost the first one's runs
+            let mut loaded = Vec::new();
             for path in &scenes {
                 let s = Scene::load(path)?;
-                for (law, name) in [
-                    (ContactModel::Paper, "paper"),
-                    (ContactModel::Rapier, "rapier"),
-                ] {
-                    let dir = out.join(format!("{}_{name}", stem(path)));
-                    let run = run_scene(
-                        &s,
-                        &RunOptions {
-                            model: law,
-                            out_dir: Some(dir),
-                            progress: true,
-                            progress_group: None,
-                            duration,
-                            label: Some(format!("{} ({name})", stem(path))),
-                            force,
-                            ..RunOptions::default()
-                        },
-                    )?;
+                for law in laws {
+                    check_run(&s, &options(path, law))
+                        .map_err(|e| format!("{}: {e}", path.display()))?;
+                }
+                loaded.push((path, s));
+            }
+            let mut runs = Vec::new();
+            for (path, s) in &loaded {
+                for law in laws {
+                    let run = run_scene(s, &options(path, law))
+                        .map_err(|e| format!("{}: {e}", path.display()))?;
                     runs.push(LabelledRun {
-                        label: format!("{}/{name}", stem(path)),
+                        label: format!("{}/{}", stem(path), law.1),
                         run,
                     });
                 }

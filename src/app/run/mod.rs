@@ -170,6 +170,13 @@ pub fn run_scene(scene: &Scene, options: &RunOptions) -> Result<RunResult, RunEr
     stepper::Run::fresh(scene, options)?.run()
 }
 
+/// Checks what [`run_scene`] checks before its first step (the options, the scene's values,
+/// the time step and step count, the run folder), writing nothing: for a caller that starts
+/// several runs and wants them all refused before any of them runs.
+pub fn check_run(scene: &Scene, options: &RunOptions) -> Result<(), RunError> {
+    stepper::Run::check(scene, options)
+}
+
 /// Continues the run of the checkpoint at `path` in its folder, up to `duration` (s; `None`:
 /// the duration the run was started with), with `options`' progress bar and signal handling
 /// (its other fields are those of the checkpointed run).

@@ -112,9 +112,92 @@ pub(crate) fn step_count(duration: f64, dt: f64, cap: f64) -> Result<u64, RunErr
     Ok(steps as u64)
 }
 
+/// A fresh run checked and built, before anything is written: what [`Run::fresh`] starts and
+/// [`Run::check`] drops.
+struct Planned<'a> {
+    world: RodWorld,
+    warnings: Vec<String>,
+    spec: GuardSpec,
+    settings: RunSettings,
+    ctx: RunContext<'a>,
+    total_steps: u64,
+}
+
 impl Run {
     /// A fresh run of `scene`: built, its folder prepared, its recorders started.
     pub(super) fn fresh(scene: &Scene, options: &RunOptions) -> Result<Run, RunError> {
+        let Planned {
+            world,
+            warnings,
+            spec,
+            settings,
+            ctx,
+            total_steps,
+        } = Self::plan(scene, options)?;
+        let mut recorders = recorders(&ctx);
+        let actions = actions(&ctx);
+        if let Some(dir) = &options.out_dir {
+            let files: Vec<PathBuf> = recorders.iter().flat_map(|r| r.files()).collect();
+            folder::prepare(dir, &files, options.force)?;
+        }
+        let energy_source =
+            actions.iter().any(|a| a.adds_energy()) || !world.moving_walls().is_empty();
+        let guards = Guards {
+            spec,
+            energy_source,
+            state: GuardState::start(&world),
+        };
+        let rods = RodTable::of(&world);
+        let frame = Frame {
+            world: &world,
+            rods: &rods,
+            step: world.steps(),
+            time: world.time(),
+        };
+        for r in &mut recorders {
+            r.start(options.out_dir.as_deref(), &frame)?;
+        }
+        let checkpoint_steps = options.checkpoint_every.map(|t| ctx.every(t));
+        Ok(Run {
+            world,
+            rods,
+            recorders,
+            actions,
+            guards,
+            dir: options.out_dir.clone(),
+            scene: scene.clone(),
+            settings,
+            total_steps,
+            checkpoint_steps,
+            resumed: false,
+            wall_before: 0.0,
+            part_started: None,
+            scene_warnings: warnings,
+            progress: options.progress,
+            progress_group: options.progress_group.clone(),
+            handle_signals: options.handle_signals,
+            checkpoint: None,
+            last_good: None,
+            next_sample: 0,
+        })
+    }
+
+    /// What [`Run::fresh`] checks before it writes anything (the options, the scene's values,
+    /// the step count, the run folder), without writing anything.
+    pub(super) fn check(scene: &Scene, options: &RunOptions) -> Result<(), RunError> {
+        let planned = Self::plan(scene, options)?;
+        if let Some(dir) = &options.out_dir {
+            let files: Vec<PathBuf> = recorders(&planned.ctx)
+                .iter()
+                .flat_map(|r| r.files())
+                .collect();
+            folder::check(dir, &files, options.force)?;
+        }
+        Ok(())
+    }
+
+    /// The run checked and its world built.
+    fn plan<'a>(scene: &'a Scene, options: &RunOptions) -> Result<Planned<'a>, RunError> {
         let duration = options.duration.unwrap_or(scene.duration);
         positive("duration", Some(duration), "seconds")?;
         positive("--checkpoint-every", options.checkpoint_every, "seconds")?;
@@ -188,51 +271,13 @@ impl Run {
             chute,
             bulk: Rc::new(RefCell::new(bulk)),
         };
-        let mut recorders = recorders(&ctx);
-        let actions = actions(&ctx);
-        if let Some(dir) = &options.out_dir {
-            let files: Vec<PathBuf> = recorders.iter().flat_map(|r| r.files()).collect();
-            folder::prepare(dir, &files, options.force)?;
-        }
-        let energy_source =
-            actions.iter().any(|a| a.adds_energy()) || !world.moving_walls().is_empty();
-        let guards = Guards {
-            spec,
-            energy_source,
-            state: GuardState::start(&world),
-        };
-        let rods = RodTable::of(&world);
-        let frame = Frame {
-            world: &world,
-            rods: &rods,
-            step: world.steps(),
-            time: world.time(),
-        };
-        for r in &mut recorders {
-            r.start(options.out_dir.as_deref(), &frame)?;
-        }
-        let checkpoint_steps = options.checkpoint_every.map(|t| ctx.every(t));
-        Ok(Run {
+        Ok(Planned {
             world,
-            rods,
-            recorders,
-            actions,
-            guards,
-            dir: options.out_dir.clone(),
-            scene: scene.clone(),
+            warnings,
+            spec,
             settings,
+            ctx,
             total_steps,
-            checkpoint_steps,
-            resumed: false,
-            wall_before: 0.0,
-            part_started: None,
-            scene_warnings: warnings,
-            progress: options.progress,
-            progress_group: options.progress_group.clone(),
-            handle_signals: options.handle_signals,
-            checkpoint: None,
-            last_good: None,
-            next_sample: 0,
         })
     }
 
