@@ -200,6 +200,45 @@ fn a_duration_shorter_than_rapiers_step_is_warned() {
     let summary: Value =
         serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
     assert_eq!(summary["steps"], 1);
+    // the scene's sample interval (5 ms) is shorter than rapier's step too, its contact
+    // interval (10 ms) as well, and its VTK interval (50 ms) is not; the scene's own remarks,
+    // made for the DEM's 0.2 µs step and the scene's 0.6 s, are gone
+    let warnings: Vec<&str> = summary["warnings"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|w| w.as_str().unwrap())
+        .collect();
+    let about = |field: &str| warnings.iter().filter(|w| w.starts_with(field)).count();
+    assert_eq!(
+        about("output.sample_interval = 0.005 is shorter than rapier's"),
+        1,
+        "{warnings:?}"
+    );
+    assert_eq!(
+        about("output.contact_interval = 0.01 is shorter than rapier's"),
+        1,
+        "{warnings:?}"
+    );
+    assert_eq!(about("output.vtk_interval"), 0, "{warnings:?}");
+    assert_eq!(about("duration"), 1, "{warnings:?}");
+}
+
+/// A `--duration` shorter than the DEM's step runs one step, and says so, as the scene's own
+/// duration would.
+#[test]
+fn a_duration_option_shorter_than_the_step_is_warned() {
+    let (o, out, _) = run("paper-short", &base(), &["--duration", "1e-12"]);
+    let e = stderr(&o);
+    assert!(o.status.success(), "{e}");
+    assert!(
+        e.contains("duration = 1e-12 is shorter than the time step")
+            && e.contains("the run takes one step"),
+        "{e}"
+    );
+    let summary: Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(summary["steps"], 1);
 }
 
 /// The output folder `run` gives the run `name` (without clearing it, unlike [`folder`]).

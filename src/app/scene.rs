@@ -958,25 +958,7 @@ impl Scene {
                 dt
             }
         };
-        for (field, v) in [
-            ("output.sample_interval", out.sample_interval),
-            ("output.contact_interval", out.contact_interval),
-            ("output.vtk_interval", out.vtk_interval),
-            ("duration", self.duration),
-        ] {
-            if v < time_step {
-                warnings.push(format!(
-                    "{field} = {} is shorter than the time step {time_step:.3e} s",
-                    num(v)
-                ));
-            }
-        }
-        let steps = self.duration / time_step;
-        if steps > MANY_STEPS {
-            warnings.push(format!(
-                "duration / time_step = {steps:.3e} steps: the run will be very long"
-            ));
-        }
+        warnings.extend(self.step_warnings(self.duration, time_step, "the time step"));
         Ok(BuiltScene {
             world,
             rods: handles,
@@ -990,6 +972,48 @@ impl Scene {
             }),
             bulk,
         })
+    }
+
+    /// The remarks on a run of `duration` (s) at `time_step` (s), named `step_name` in them:
+    /// each output interval and the duration shorter than the step (a sample every step, one
+    /// whole step), and a run of more than [`MANY_STEPS`] steps.
+    pub(crate) fn step_warnings(
+        &self,
+        duration: f64,
+        time_step: f64,
+        step_name: &str,
+    ) -> Vec<String> {
+        let out = &self.output;
+        let intervals = [
+            ("output.sample_interval", out.sample_interval),
+            ("output.contact_interval", out.contact_interval),
+            ("output.vtk_interval", out.vtk_interval),
+        ];
+        let mut warnings: Vec<String> = intervals
+            .iter()
+            .filter(|(_, v)| *v < time_step)
+            .map(|(field, v)| {
+                format!(
+                    "{field} = {} is shorter than {step_name} {time_step:.3e} s: a sample \
+                     every step",
+                    num(*v)
+                )
+            })
+            .collect();
+        let steps = duration / time_step;
+        if steps > MANY_STEPS {
+            warnings.push(format!(
+                "duration / time_step = {steps:.3e} steps: the run will be very long"
+            ));
+        }
+        if duration < time_step {
+            warnings.push(format!(
+                "duration = {} is shorter than {step_name} {time_step:.3e} s: the run takes \
+                 one step, to t = {time_step:.3e} s",
+                num(duration)
+            ));
+        }
+        warnings
     }
 
     /// The materials and pair table, checked.

@@ -228,19 +228,22 @@ impl Run {
             mut warnings,
             chute,
             bulk,
+            time_step: built_step,
             ..
         } = built;
         if options.model == ContactModel::Rapier {
             world.use_stock_contacts();
         }
         let dt = world.time_step();
-        if options.model == ContactModel::Rapier && duration < dt {
-            // the scene's own check saw the DEM step, not rapier's
-            warnings.push(format!(
-                "duration = {} is shorter than rapier's time step {dt:.3e} s: the run takes \
-                 one step, to t = {dt:.3e} s",
-                crate::app::output::fmt_num(duration)
-            ));
+        if options.model == ContactModel::Rapier || duration != scene.duration {
+            // the scene's remarks saw its own duration and the DEM step: this run's differ
+            let stale = scene.step_warnings(scene.duration, built_step, "the time step");
+            warnings.retain(|w| !stale.contains(w));
+            let name = match options.model {
+                ContactModel::Rapier => "rapier's time step",
+                ContactModel::Paper => "the time step",
+            };
+            warnings.extend(scene.step_warnings(duration, dt, name));
         }
         if let Some(every) = options.checkpoint_every.filter(|&t| t < dt) {
             // a checkpoint is written and synced to disk each time: one every step would
