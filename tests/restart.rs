@@ -444,3 +444,43 @@ fn unusable_folders_and_checkpoints_fail_before_the_first_step() {
     ]);
     assert!(String::from_utf8_lossy(&r.stderr).contains("--checkpoint-every"));
 }
+
+/// A `--steps` run ends at its step as if its duration were reached: resumed from one of its
+/// checkpoints it ends there again, and only a `--duration` takes it further.
+#[test]
+fn a_run_stopped_by_steps_resumes_to_the_same_end() {
+    let scene = path_of("scenes/chute_brass_a.json");
+    let dir = fresh("steps");
+    ok(&[
+        "run",
+        &scene,
+        "--out",
+        &s(&dir),
+        "--quiet",
+        "--steps",
+        "5000",
+        "--checkpoint-every",
+        "0.0005",
+    ]);
+    let summary = |dir: &Path| -> serde_json::Value {
+        serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap()
+    };
+    let whole = summary(&dir);
+    assert_eq!(whole["steps"], 5000);
+    let end = whole["duration"].as_f64().unwrap();
+    // the scene's step is about 0.2 µs: 5000 steps end near 1 ms, the last checkpoint before
+    assert!(end > 5e-4 && end < 2e-3, "{end}");
+    ok(&["resume", &s(&dir.join("checkpoint.json")), "--quiet"]);
+    let resumed = summary(&dir);
+    assert_eq!(resumed["steps"], 5000, "{resumed}");
+    assert_eq!(resumed["duration"].as_f64().unwrap(), end);
+    ok(&[
+        "resume",
+        &s(&dir.join("checkpoint.json")),
+        "--duration",
+        "0.002",
+        "--quiet",
+    ]);
+    let longer = summary(&dir)["duration"].as_f64().unwrap();
+    assert!((longer - 0.002).abs() < 1e-6, "{longer}");
+}

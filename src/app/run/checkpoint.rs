@@ -74,6 +74,10 @@ pub struct RunSettings {
     pub checkpoint_every: Option<f64>,
     /// The step cap.
     pub max_steps: f64,
+    /// `--steps`: the run ends after this many steps, as if its duration were reached; a
+    /// resumed run keeps the end unless given a `--duration` (absent in older checkpoints).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub steps: Option<u64>,
 }
 
 fn bad(path: &Path, message: String) -> RunError {

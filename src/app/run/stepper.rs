@@ -264,6 +264,7 @@ impl Run {
             label: options.label.clone().unwrap_or_else(|| scene_name(scene)),
             checkpoint_every: options.checkpoint_every,
             max_steps: spec.max_steps,
+            steps: options.steps,
         };
         let ctx = RunContext {
             scene,
@@ -309,12 +310,17 @@ impl Run {
                 ));
             }
             settings.duration = d;
+            // a new end: the one `--steps` set is lifted
+            settings.steps = None;
         }
         let scene = cp.scene.clone();
         let built = scene.build()?;
         let world = RodWorld::load(&cp.world)?;
         let dt = world.time_step();
-        let total_steps = step_count(settings.duration, dt, settings.max_steps)?;
+        let mut total_steps = step_count(settings.duration, dt, settings.max_steps)?;
+        if let Some(n) = settings.steps {
+            total_steps = total_steps.min(n);
+        }
         let ctx = RunContext {
             scene: &scene,
             model: settings.model,
