@@ -550,10 +550,18 @@ fn bad_variants_and_types_are_reported() {
         Err(SceneError::Json { .. })
     ));
     assert!(matches!(Scene::from_json(""), Err(SceneError::Json { .. })));
-    assert!(matches!(
-        Scene::from_json("[1, 2]"),
-        Err(SceneError::Json { .. })
-    ));
+    // not an object: said so, where it starts (serde alone would read the array as the
+    // scene's fields and name their types)
+    let e = Scene::from_json("\n  [1, 2]").unwrap_err().to_string();
+    assert_eq!(
+        e,
+        "a scene is a JSON object ({ ... }), not a text starting with '[' at line 2 column 3"
+    );
+    // a file cut short: no "?" for a field
+    let e = Scene::from_json(r#"{"name": "x","#)
+        .unwrap_err()
+        .to_string();
+    assert!(e.starts_with("EOF while parsing"), "{e}");
 }
 
 #[test]

@@ -151,8 +151,9 @@ impl SceneError {
         let full = e.to_string();
         let suffix = format!(" at line {line} column {column}");
         let bare = full.strip_suffix(&suffix).unwrap_or(&full);
+        // serde_path_to_error writes "?" where it knows no field (a file cut short)
         let message = match field.as_str() {
-            "" | "." => bare.to_string(),
+            "" | "." | "?" => bare.to_string(),
             _ => format!("{field}: {bare}"),
         };
         SceneError::Json {
@@ -777,6 +778,24 @@ fn check_positive(field: &str, v: f64, reason: &str) -> Result<(), DemError> {
 
 /// A scene from JSON text; an error comes with the path of the field it is about (empty
 /// for the whole text).
+/// The error for a text that is not a JSON object (serde reads a struct from an array too,
+/// and would name its elements' types), or `None`.
+fn not_an_object(text: &str, path: Option<&Path>) -> Option<SceneError> {
+    let start = text.len() - text.trim_start().len();
+    let first = text[start..].chars().next().filter(|&c| c != '{')?;
+    let before = &text[..start];
+    let line = before.matches('\n').count() + 1;
+    let column = before.len() - before.rfind('\n').map_or(0, |i| i + 1) + 1;
+    Some(SceneError::Json {
+        path: path.map(Path::to_path_buf),
+        line,
+        column,
+        message: format!(
+            "a scene is a JSON object ({{ ... }}), not a text starting with {first:?}"
+        ),
+    })
+}
+
 fn parse(text: &str) -> Result<Scene, (String, serde_json::Error)> {
     let mut de = serde_json::Deserializer::from_str(text);
     let scene = serde_path_to_error::deserialize(&mut de)
@@ -789,6 +808,9 @@ impl Scene {
     /// Parses a scene from JSON text. Only syntax, types and field names are checked here:
     /// call [`Scene::validate`] or [`Scene::build`] for the values.
     pub fn from_json(text: &str) -> Result<Scene, SceneError> {
+        if let Some(e) = not_an_object(text, None) {
+            return Err(e);
+        }
         parse(text).map_err(|e| SceneError::from_json(e, None))
     }
 
@@ -798,6 +820,9 @@ impl Scene {
             path: path.to_path_buf(),
             source,
         })?;
+        if let Some(e) = not_an_object(&text, Some(path)) {
+            return Err(e);
+        }
         let scene = parse(&text).map_err(|e| SceneError::from_json(e, Some(path)))?;
         Ok(scene.with_paths_from(path.parent().unwrap_or(Path::new(""))))
     }
