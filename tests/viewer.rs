@@ -559,6 +559,13 @@ fn bad_folders_name_the_missing_or_malformed_file() {
         e.contains("no-such-run") && e.contains("no such folder"),
         "{e}"
     );
+    let a_file = tmp.0.join("a-file.txt");
+    std::fs::write(&a_file, "notes").unwrap();
+    let e = view_err(&a_file);
+    assert!(
+        e.contains("a-file.txt: not a folder (give the output folder"),
+        "{e}"
+    );
 
     let d = copy("no-geometry", "geometry.json");
     let e = view_err(&d);

@@ -78,10 +78,12 @@ pub struct ViewerReport {
 #[derive(Debug, thiserror::Error)]
 pub enum ViewerError {
     /// The run folder does not exist or is not a folder.
-    #[error("{path}: no such folder (give the output folder of `rapier-rods run`)")]
+    #[error("{path}: {} (give the output folder of `rapier-rods run`)", if *.exists { "not a folder" } else { "no such folder" })]
     NoFolder {
         /// The folder given.
         path: PathBuf,
+        /// Whether something else (a file) is there.
+        exists: bool,
     },
     /// A file the viewer needs is not in the folder.
     #[error("{path} is missing: {hint}")]
@@ -132,6 +134,7 @@ impl ViewerInput {
         if !dir.is_dir() {
             return Err(ViewerError::NoFolder {
                 path: dir.to_path_buf(),
+                exists: dir.exists(),
             });
         }
         let geometry_path = dir.join("geometry.json");
