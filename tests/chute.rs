@@ -88,6 +88,10 @@ fn short_chute_run_writes_consistent_files() {
             .map(|row| row.split(',').nth(6).unwrap())
             .collect();
         assert!(!tangential.is_empty());
+        // a rod first in every row, under either law (rapier's pairs may list the wall first)
+        for row in contacts.lines().skip(1) {
+            assert!(row.split(',').nth(1).unwrap().starts_with("rod"), "{row}");
+        }
         match model {
             ContactModel::Paper => assert!(tangential.iter().all(|t| t.parse::<f64>().is_ok())),
             ContactModel::Rapier => assert!(tangential.iter().all(|t| t.is_empty())),

@@ -67,12 +67,14 @@ pub enum OutputError {
 }
 
 /// Formats a number for text files (CSV, VTK): shortest text that reads back to the
-/// same `f64`; plain decimal for ordinary magnitudes, exponent form for very small
+/// same `f64` (a zero as `0`, whatever its sign); plain decimal for ordinary magnitudes, exponent form for very small
 /// or very large ones (e.g. `1.5e-9`), so that values never turn into long runs of
 /// zeros.
 pub(crate) fn fmt_num(v: f64) -> String {
     let a = v.abs();
-    if v == 0.0 || !v.is_finite() || (1e-5..1e15).contains(&a) {
+    if v == 0.0 {
+        "0".to_string() // not "-0": the sign of a zero is rounding, not data
+    } else if !v.is_finite() || (1e-5..1e15).contains(&a) {
         format!("{v}")
     } else {
         format!("{v:e}")
@@ -83,7 +85,9 @@ pub(crate) fn fmt_num(v: f64) -> String {
 pub(crate) fn push_num(s: &mut String, v: f64) {
     use std::fmt::Write as _;
     let a = v.abs();
-    let _ = if v == 0.0 || !v.is_finite() || (1e-5..1e15).contains(&a) {
+    let _ = if v == 0.0 {
+        write!(s, "0") // as fmt_num
+    } else if !v.is_finite() || (1e-5..1e15).contains(&a) {
         write!(s, "{v}")
     } else {
         write!(s, "{v:e}")
@@ -134,6 +138,10 @@ mod tests {
             assert_eq!(s.parse::<f64>().unwrap(), v, "{s}");
             assert!(s.len() < 25, "{s}");
         }
+        // a zero is written without its sign, in both writers
+        let mut pushed = String::new();
+        push_num(&mut pushed, -0.0);
+        assert_eq!((fmt_num(-0.0).as_str(), pushed.as_str()), ("0", "0"));
     }
 
     #[test]

@@ -16,8 +16,9 @@ const CSV: &str = "contacts.csv";
 pub struct Contacts {
     every: u64,
     csv: Option<CsvStream>,
-    /// Collider names under rapier's contacts (its pairs name colliders, not rods).
-    names: HashMap<ColliderHandle, String>,
+    /// Collider names under rapier's contacts (its pairs name colliders, not rods), and
+    /// whether each is a rod's.
+    names: HashMap<ColliderHandle, (String, bool)>,
 }
 
 impl Contacts {
@@ -39,13 +40,13 @@ fn other_name(other: ContactOther) -> String {
     }
 }
 
-fn collider_names(world: &RodWorld) -> HashMap<ColliderHandle, String> {
+fn collider_names(world: &RodWorld) -> HashMap<ColliderHandle, (String, bool)> {
     let mut names = HashMap::new();
     for (i, (r, _, _)) in world.dem.rods().enumerate() {
-        names.insert(r.collider, format!("rod{i}"));
+        names.insert(r.collider, (format!("rod{i}"), true));
     }
     for (i, (w, _)) in world.dem.walls().enumerate() {
-        names.insert(w.collider, format!("wall{i}"));
+        names.insert(w.collider, (format!("wall{i}"), false));
     }
     names
 }
@@ -109,24 +110,39 @@ impl Recorder for Contacts {
                     self.names
                         .get(&c)
                         .cloned()
-                        .unwrap_or_else(|| "other".to_string())
+                        .unwrap_or_else(|| ("other".to_string(), false))
                 };
                 let dt = world.time_step();
                 for pair in world.physics.narrow_phase.contact_pairs() {
-                    let Some(c1) = world.physics.colliders.get(pair.collider1) else {
+                    let colliders = &world.physics.colliders;
+                    let (Some(c1), Some(c2)) =
+                        (colliders.get(pair.collider1), colliders.get(pair.collider2))
+                    else {
                         continue;
                     };
+                    let ((name1, rod1), (name2, rod2)) =
+                        (name(pair.collider1), name(pair.collider2));
+                    // a rod first, as the DEM's rows have it
+                    let rod_second = rod2 && !rod1;
                     for m in pair.manifolds() {
                         if m.points.is_empty() {
                             continue;
                         }
                         let impulse: f64 = m.points.iter().map(|p| p.data.impulse).sum();
                         let overlap = m.points.iter().map(|p| -p.dist).fold(f64::MIN, f64::max);
-                        let point = c1.position().transform_point(m.points[0].local_p1);
+                        // on the first body's surface
+                        let point = match rod_second {
+                            false => c1.position().transform_point(m.points[0].local_p1),
+                            true => c2.position().transform_point(m.points[0].local_p2),
+                        };
+                        let (body1, body2) = match rod_second {
+                            false => (name1.clone(), name2.clone()),
+                            true => (name2.clone(), name1.clone()),
+                        };
                         csv.write_contact(&ContactSample {
                             time: t,
-                            body1: name(pair.collider1),
-                            body2: name(pair.collider2),
+                            body1,
+                            body2,
                             pattern: "rapier".to_string(),
                             overlap,
                             normal_force: impulse / dt,
