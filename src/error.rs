@@ -38,6 +38,15 @@ pub enum DemError {
         /// What was expected.
         reason: String,
     },
+    /// A field that may not be given here, or whose whole request cannot be met (an insertion
+    /// that finds no room): no single value to print.
+    #[error("{field}: {reason}")]
+    Refused {
+        /// The field.
+        field: String,
+        /// What is wrong.
+        reason: String,
+    },
     /// A file that cannot be read or parsed (an STL mesh).
     #[error("{path}: {reason}")]
     File {
@@ -100,6 +109,14 @@ impl DemError {
             field: field.into(),
             value: value.to_string(),
             reason: reason.to_string(),
+        }
+    }
+
+    /// A field refused as a whole ([`DemError::Refused`]).
+    pub fn refused(field: impl Into<String>, reason: impl Into<String>) -> Self {
+        DemError::Refused {
+            field: field.into(),
+            reason: reason.into(),
         }
     }
 

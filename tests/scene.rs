@@ -810,6 +810,14 @@ fn rotations_too_large_to_mean_an_orientation_are_refused() {
     assert!(with(wall([0.0, 0.0, 22.0]), serde_json::json!([]))
         .build()
         .is_ok());
+    // a plane has no rotation to give: the field is named, with no value to print
+    let plane = serde_json::json!([{ "point": [0, 0, -1], "normal": [0, 0, 1],
+                                     "rotation": [0, 0, 1], "material": "abs" }]);
+    let m = build_error(&with(plane, serde_json::json!([])));
+    assert_eq!(
+        m,
+        "walls[0].rotation: may not be given: a plane is placed by its point and normal"
+    );
 }
 
 /// A file the scene names that cannot be read is named by its field, once; so are a packing

@@ -107,7 +107,7 @@ impl BulkRun {
             }
             pourer.pour(world).map_err(|e| match e {
                 InsertError::Invalid(e) => e,
-                other => DemError::invalid(name.as_str(), "(as given)", &other.to_string()),
+                other => DemError::refused(name.as_str(), other.to_string()),
             })?;
         }
         for (_, sink) in &mut self.sinks {

@@ -187,6 +187,6 @@ fn output_name(
 fn insert_error(e: InsertError, what: &str) -> DemError {
     match e {
         InsertError::Invalid(e) => e,
-        other => DemError::invalid(what, "(as given)", &other.to_string()),
+        other => DemError::refused(what, other.to_string()),
     }
 }

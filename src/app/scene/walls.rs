@@ -289,10 +289,9 @@ impl WallSpec {
             ("rotation", self.rotation.is_some()),
         ] {
             if given {
-                return Err(DemError::invalid(
+                return Err(DemError::refused(
                     format!("{what}.{name}"),
-                    "(given)",
-                    "a plane is placed by its point and normal",
+                    "may not be given: a plane is placed by its point and normal",
                 ));
             }
         }
