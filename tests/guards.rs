@@ -321,6 +321,15 @@ fn fast_impacts_beyond_small_strain_are_errors_and_moderate_ones_warnings() {
             .parse()
             .unwrap();
         assert!(last_x < 0.3, "{speed}: x = {last_x}");
+        // the samples up to the error can be replayed: the shapes are written on failure
+        assert!(out.join("geometry.json").is_file());
+        let view = Command::new(env!("CARGO_BIN_EXE_rapier-rods"))
+            .arg("view")
+            .arg(&out)
+            .output()
+            .unwrap();
+        assert!(view.status.success(), "{speed}: {}", stderr(&view));
+        assert!(out.join("viewer.html").is_file());
     }
     let (o, out, _) = run("shot10", &shot(10.0), &[]);
     assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));

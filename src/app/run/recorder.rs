@@ -8,7 +8,8 @@
 //! last step if [`Recorder::at_end`] and that step was not a multiple; [`Recorder::flush`] at
 //! every checkpoint and at the end (write the buffers out; its return value is saved in the
 //! checkpoint and handed back to `resume`); [`Recorder::finish`] at the end (whole-run files
-//! such as plots, and the recorder's part of the summary). A recorder writes only into the
+//! such as plots, and the recorder's part of the summary), or [`Recorder::on_failure`] when an
+//! error stops the run. A recorder writes only into the
 //! run's folder, only the files [`Recorder::files`] names (the folder check refuses a folder
 //! holding any of them, `--force` deletes them), and writes each file so that whatever
 //! exists is valid if the program stops at any moment: whole files by temporary and rename,
@@ -135,4 +136,10 @@ pub trait Recorder {
 
     /// Writes its whole-run files (plots) and its part of the result at the end of the run.
     fn finish(&mut self, frame: &Frame, result: &mut RunResult) -> Result<(), RunError>;
+
+    /// Writes what a look at a run stopped by an error needs, after its last flush (default:
+    /// nothing); `frame` is the state the run stopped in, which may not be finite.
+    fn on_failure(&mut self, _frame: &Frame) -> Result<(), RunError> {
+        Ok(())
+    }
 }

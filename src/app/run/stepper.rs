@@ -567,6 +567,16 @@ impl Run {
                 None
             }
         };
+        let frame = Frame {
+            world: &self.world,
+            rods: &self.rods,
+            step: self.world.steps(),
+            time: self.world.time(),
+        };
+        for r in &mut self.recorders {
+            // best effort: the error that stopped the run is the one to report
+            let _ = r.on_failure(&frame);
+        }
         match &mut error {
             RunError::Diverged { checkpoint, .. }
             | RunError::Overlap { checkpoint, .. }

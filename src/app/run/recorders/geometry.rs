@@ -99,6 +99,18 @@ impl Recorder for Geometry {
     }
 
     fn finish(&mut self, frame: &Frame, _result: &mut RunResult) -> Result<(), RunError> {
+        self.write(frame)
+    }
+
+    /// The shapes, so that the run's samples up to the error can be replayed (the viewer's
+    /// way to see what went wrong); the walls as they stood when it stopped.
+    fn on_failure(&mut self, frame: &Frame) -> Result<(), RunError> {
+        self.write(frame)
+    }
+}
+
+impl Geometry {
+    fn write(&self, frame: &Frame) -> Result<(), RunError> {
         if let Some(dir) = &self.dir {
             // a run that never had a rod has nothing to show, stretch or not
             let empty = if frame.rods.present.is_empty() {
