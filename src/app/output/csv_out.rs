@@ -139,11 +139,18 @@ impl CsvStream {
     /// An existing table, cut back to `mark` (rows written after it are dropped); refused if
     /// the file is shorter than the mark or the mark is not at the end of a row.
     pub fn reopen(path: &Path, mark: CsvMark) -> Result<Self, OutputError> {
-        let mut file = OpenOptions::new()
-            .read(true)
-            .write(true)
-            .open(path)
-            .map_err(|e| io_error(path, e))?;
+        let mut file = match OpenOptions::new().read(true).write(true).open(path) {
+            Ok(file) => file,
+            Err(e) if e.kind() == io::ErrorKind::NotFound => {
+                return Err(csv_error(
+                    path,
+                    "is missing, but the checkpoint has rows in it: the folder was changed \
+                     after the checkpoint"
+                        .to_string(),
+                ))
+            }
+            Err(e) => return Err(io_error(path, e)),
+        };
         let len = file.metadata().map_err(|e| io_error(path, e))?.len();
         let mut last = [0u8];
         let ends_a_row = mark.bytes > 0
@@ -515,6 +522,13 @@ mod tests {
             rows: 4,
         };
         assert!(CsvStream::reopen(&streamed, inside).is_err());
+        // a table deleted since is named as a changed folder, as a cut one is
+        std::fs::remove_file(&streamed).unwrap();
+        let e = CsvStream::reopen(&streamed, mark).unwrap_err().to_string();
+        assert!(
+            e.contains("streamed.csv: is missing") && e.contains("folder was changed"),
+            "{e}"
+        );
     }
 
     #[test]
