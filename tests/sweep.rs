@@ -412,6 +412,19 @@ fn bad_sweep_files_name_the_field_and_run_nothing() {
     ]);
     assert!(!o.status.success());
     assert!(text(&o.stderr).contains("--jobs"), "{}", text(&o.stderr));
+    // --out onto a file: named as --out, nothing made
+    let file = dir.join("a-file");
+    std::fs::write(&file, "x").unwrap();
+    let o = run(&[
+        "sweep",
+        six_variants(&dir).to_str().unwrap(),
+        "--out",
+        file.to_str().unwrap(),
+    ]);
+    assert!(!o.status.success());
+    let err = text(&o.stderr);
+    assert!(err.contains("a-file: --out is not a folder"), "{err}");
+    assert_eq!(std::fs::read_to_string(&file).unwrap(), "x");
     let _ = std::fs::remove_dir_all(&dir);
 }
 

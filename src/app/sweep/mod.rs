@@ -154,6 +154,12 @@ pub fn collect_into(plan: &Plan, dir: &Path) -> Result<Collected, SweepError> {
 
 /// Runs a prepared plan's unfinished variants locally and collects.
 pub fn run_plan(plan: &Plan, dir: &Path, options: SweepOptions) -> Result<SweepReport, SweepError> {
+    if dir.exists() && !dir.is_dir() {
+        return Err(SweepError::Folder {
+            path: dir.to_path_buf(),
+            message: "--out is not a folder".to_string(),
+        });
+    }
     if options.mode == Mode::Collect && !dir.join(folder::VARIANTS).is_dir() {
         return Err(SweepError::Folder {
             path: dir.to_path_buf(),
