@@ -166,3 +166,30 @@ fn sliding_and_rolling_rods_follow_the_analytic_motion() {
         }
     }
 }
+
+/// Under rapier's contacts, rods poured after the start are named in `contacts.csv` as the
+/// first rods are (`rodN`, first in their rows), not left unnamed.
+#[test]
+fn rapier_contacts_name_poured_rods() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let scene = Scene::load(&root.join("tests/scenes/pour_sink.json")).unwrap();
+    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("rapier-rods-chute-rapier-pour");
+    let _ = std::fs::remove_dir_all(&dir);
+    run_scene(&scene, &options(ContactModel::Rapier, Some(&dir), 0.05)).unwrap();
+    let contacts = std::fs::read_to_string(dir.join("contacts.csv")).unwrap();
+    let rows: Vec<Vec<&str>> = contacts
+        .lines()
+        .skip(1)
+        .map(|row| row.split(',').collect())
+        .collect();
+    // the pour's rods land on the block and on one another
+    assert!(rows.len() > 5, "{contacts}");
+    for row in &rows {
+        assert!(row[1].starts_with("rod"), "{row:?}");
+        assert!(
+            row[2].starts_with("rod") || row[2].starts_with("wall"),
+            "{row:?}"
+        );
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
+}

@@ -224,6 +224,56 @@ fn a_duration_shorter_than_rapiers_step_is_warned() {
     assert_eq!(about("duration"), 1, "{warnings:?}");
 }
 
+/// The scene's remarks on its step, made for the DEM step and its own duration, give way to the
+/// run's: under rapier's step, and for a `--duration` (in the run and when it is resumed).
+#[test]
+fn remarks_made_for_the_scenes_step_and_duration_give_way_to_the_runs() {
+    let warnings_of = |out: &Path| -> Vec<String> {
+        let text = std::fs::read_to_string(out.join("summary.json")).unwrap();
+        let summary: Value = serde_json::from_str(&text).unwrap();
+        summary["warnings"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|w| w.as_str().unwrap().to_string())
+            .collect()
+    };
+    // 10 ns: shorter than the DEM's 0.2 µs step as well as rapier's
+    let mut s = base();
+    s["output"]["sample_interval"] = json!(1e-8);
+    let (o, out, _) = run(
+        "stale-rapier",
+        &s,
+        &["--law", "rapier", "--duration", "0.05"],
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let warnings = warnings_of(&out);
+    let about = |w: &[String], text: &str| w.iter().filter(|x| x.contains(text)).count();
+    assert_eq!(
+        about(&warnings, "sample_interval = 1e-8 is shorter than rapier's"),
+        1
+    );
+    assert_eq!(about(&warnings, "than the time step"), 0, "{warnings:?}");
+    // a scene of 1 ns, run for 1 ms with checkpoints: no remark on the scene's duration,
+    // resumed or not
+    let mut s = base();
+    s["duration"] = json!(1e-9);
+    let args = ["--duration", "0.001", "--checkpoint-every", "0.0005"];
+    let (o, out, _) = run("stale-duration", &s, &args);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert_eq!(about(&warnings_of(&out), "duration = 1e-9"), 0);
+    let resumed = Command::new(env!("CARGO_BIN_EXE_rapier-rods"))
+        .args([
+            "resume",
+            &out.join("checkpoint.json").to_string_lossy(),
+            "--quiet",
+        ])
+        .output()
+        .unwrap();
+    assert!(resumed.status.success(), "{}", stderr(&resumed));
+    assert_eq!(about(&warnings_of(&out), "duration = 1e-9"), 0);
+}
+
 /// A `--duration` shorter than the DEM's step runs one step, and says so, as the scene's own
 /// duration would.
 #[test]

@@ -568,6 +568,15 @@ fn packing_round_trip_is_exact() {
         let back = read_packing(&path).unwrap();
         if velocities {
             assert_eq!(back, rods);
+            // bit for bit, the signs of zeros too (== takes -0 for 0)
+            let bits = |v: Vector| v.to_array().map(f64::to_bits);
+            assert!(rods
+                .iter()
+                .any(|r| r.velocity.y == 0.0 && r.velocity.y.is_sign_negative()));
+            for (a, b) in back.iter().zip(&rods) {
+                assert_eq!(bits(a.velocity), bits(b.velocity));
+                assert_eq!(bits(a.position), bits(b.position));
+            }
         } else {
             for (a, b) in back.iter().zip(&rods) {
                 assert_eq!(

@@ -424,12 +424,20 @@ fn unusable_folders_and_checkpoints_fail_before_the_first_step() {
     let path = dir.join("checkpoint.json");
     let mut v: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap();
+    // version 1, the layout before `--steps` was kept: a run without it still resumes
+    assert_eq!(v["version"], 2);
+    assert!(v["run"].get("steps").is_none(), "{}", v["run"]);
+    v["version"] = serde_json::json!(1);
+    std::fs::write(&path, v.to_string()).unwrap();
+    ok(&["resume", &s(&path), "--duration", "0.0012", "--quiet"]);
+    let mut v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap();
     v["version"] = serde_json::json!(99);
     std::fs::write(&path, v.to_string()).unwrap();
     let r = cli(&["resume", &s(&path)]);
     let e = String::from_utf8_lossy(&r.stderr);
     assert!(
-        e.contains("checkpoint version 99") && e.contains("reads version 1"),
+        e.contains("checkpoint version 99") && e.contains("reads versions 1 to 2"),
         "{e}"
     );
     let r = cli(&[
@@ -445,42 +453,53 @@ fn unusable_folders_and_checkpoints_fail_before_the_first_step() {
     assert!(String::from_utf8_lossy(&r.stderr).contains("--checkpoint-every"));
 }
 
-/// A `--steps` run ends at its step as if its duration were reached: resumed from one of its
-/// checkpoints it ends there again, and only a `--duration` takes it further.
+/// A `--steps` run ends at its step as if its duration were reached: resumed from a checkpoint
+/// taken midway it ends there too, with the unbroken run's table, and only a `--duration`
+/// takes it further.
 #[test]
 fn a_run_stopped_by_steps_resumes_to_the_same_end() {
     let scene = path_of("scenes/chute_brass_a.json");
-    let dir = fresh("steps");
-    ok(&[
-        "run",
-        &scene,
-        "--out",
-        &s(&dir),
-        "--quiet",
-        "--steps",
-        "5000",
-        "--checkpoint-every",
-        "0.0005",
-    ]);
+    let (whole, cut) = (fresh("steps-whole"), fresh("steps-cut"));
+    let run = |dir: &Path, end: &[&str]| {
+        let out = s(dir);
+        let mut args = vec!["run", &scene, "--out", &out, "--quiet"];
+        args.extend_from_slice(end);
+        args.extend_from_slice(&["--checkpoint-every", "0.0005"]);
+        ok(&args);
+    };
+    run(&whole, &["--steps", "5000"]);
     let summary = |dir: &Path| -> serde_json::Value {
         serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap()
     };
-    let whole = summary(&dir);
-    assert_eq!(whole["steps"], 5000);
-    let end = whole["duration"].as_f64().unwrap();
-    // the scene's step is about 0.2 µs: 5000 steps end near 1 ms, the last checkpoint before
+    assert_eq!(summary(&whole)["steps"], 5000);
+    let end = summary(&whole)["duration"].as_f64().unwrap();
+    // the scene's step is about 0.2 µs: 5000 steps end near 1 ms, after the checkpoint at
+    // 0.5 ms
     assert!(end > 5e-4 && end < 2e-3, "{end}");
-    ok(&["resume", &s(&dir.join("checkpoint.json")), "--quiet"]);
-    let resumed = summary(&dir);
-    assert_eq!(resumed["steps"], 5000, "{resumed}");
-    assert_eq!(resumed["duration"].as_f64().unwrap(), end);
+    // the checkpoint the --steps run takes at 0.5 ms (the file is overwritten at its end):
+    // the same run stopped there, with the --steps run's options
+    run(&cut, &["--duration", "0.0005"]);
+    let path = cut.join("checkpoint.json");
+    let mut v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap();
+    let finished: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(whole.join("checkpoint.json")).unwrap())
+            .unwrap();
+    assert_eq!(finished["run"]["steps"], 5000);
+    v["run"] = finished["run"].clone();
+    std::fs::write(&path, v.to_string()).unwrap();
+    ok(&["resume", &s(&path), "--quiet"]);
+    assert_eq!(summary(&cut)["steps"], 5000);
+    assert_eq!(summary(&cut)["duration"].as_f64().unwrap(), end);
+    assert_same(&whole, &cut, &["trajectory.csv", "contacts.csv"]);
+    // a --duration takes it further
     ok(&[
         "resume",
-        &s(&dir.join("checkpoint.json")),
+        &s(&cut.join("checkpoint.json")),
         "--duration",
         "0.002",
         "--quiet",
     ]);
-    let longer = summary(&dir)["duration"].as_f64().unwrap();
+    let longer = summary(&cut)["duration"].as_f64().unwrap();
     assert!((longer - 0.002).abs() < 1e-6, "{longer}");
 }

@@ -562,6 +562,11 @@ fn bad_variants_and_types_are_reported() {
         .unwrap_err()
         .to_string();
     assert!(e.starts_with("EOF while parsing"), "{e}");
+    // inside a rod: the rod is named
+    let e = Scene::from_json(r#"{"rods": [{"length": 1,"#)
+        .unwrap_err()
+        .to_string();
+    assert!(e.starts_with("rods[0]: EOF while parsing"), "{e}");
 }
 
 #[test]

@@ -18,6 +18,16 @@ use crate::world::RodWorld;
 use rapier3d_f64::math::Vector;
 use std::path::{Path, PathBuf};
 
+/// [`fmt_num`], but a negative zero is written `-0`: a packing is the next run's state, read
+/// back bit for bit.
+fn exact_num(v: f64) -> String {
+    if v == 0.0 && v.is_sign_negative() {
+        "-0".to_string()
+    } else {
+        fmt_num(v)
+    }
+}
+
 /// One rod of a packing.
 #[derive(Clone, Debug, PartialEq)]
 pub struct PackedRod {
@@ -236,14 +246,14 @@ pub fn write_packing(path: &Path, rods: &[PackedRod], velocities: bool) -> Resul
         for r in rods {
             fields.clear();
             for v in [r.position, r.axis] {
-                fields.extend(v.to_array().map(fmt_num));
+                fields.extend(v.to_array().map(exact_num));
             }
-            fields.push(fmt_num(r.radius));
-            fields.push(fmt_num(r.length));
+            fields.push(exact_num(r.radius));
+            fields.push(exact_num(r.length));
             fields.push(r.material.clone());
             if velocities {
                 for v in [r.velocity, r.angular_velocity] {
-                    fields.extend(v.to_array().map(fmt_num));
+                    fields.extend(v.to_array().map(exact_num));
                 }
             }
             w.write_record(&fields)?;

@@ -151,9 +151,13 @@ impl SceneError {
         let full = e.to_string();
         let suffix = format!(" at line {line} column {column}");
         let bare = full.strip_suffix(&suffix).unwrap_or(&full);
-        // serde_path_to_error writes "?" where it knows no field (a file cut short)
-        let message = match field.as_str() {
-            "" | "." | "?" => bare.to_string(),
+        // serde_path_to_error ends the path with "?" where it knows no field yet (a file cut
+        // short after a comma): the path up to it is still known
+        let field = field
+            .strip_suffix('?')
+            .map_or(field.as_str(), |f| f.trim_end_matches('.'));
+        let message = match field {
+            "" | "." => bare.to_string(),
             _ => format!("{field}: {bare}"),
         };
         SceneError::Json {
@@ -776,8 +780,6 @@ fn check_positive(field: &str, v: f64, reason: &str) -> Result<(), DemError> {
     }
 }
 
-/// A scene from JSON text; an error comes with the path of the field it is about (empty
-/// for the whole text).
 /// The error for a text that is not a JSON object (serde reads a struct from an array too,
 /// and would name its elements' types), or `None`.
 fn not_an_object(text: &str, path: Option<&Path>) -> Option<SceneError> {
@@ -796,6 +798,8 @@ fn not_an_object(text: &str, path: Option<&Path>) -> Option<SceneError> {
     })
 }
 
+/// A scene from JSON text; an error comes with the path of the field it is about (empty
+/// for the whole text).
 fn parse(text: &str) -> Result<Scene, (String, serde_json::Error)> {
     let mut de = serde_json::Deserializer::from_str(text);
     let scene = serde_path_to_error::deserialize(&mut de)

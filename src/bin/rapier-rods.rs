@@ -79,7 +79,7 @@ enum Command {
     Resume {
         /// The checkpoint (OUT/checkpoint.json).
         checkpoint: PathBuf,
-        /// Simulated time to reach (s; default: the run's duration).
+        /// Simulated time to reach (s; default: the run's duration, or its --steps).
         #[arg(long, allow_negative_numbers = true)]
         duration: Option<f64>,
         /// No progress bar.

@@ -144,9 +144,11 @@ impl CsvStream {
             Err(e) if e.kind() == io::ErrorKind::NotFound => {
                 return Err(csv_error(
                     path,
-                    "is missing, but the checkpoint has rows in it: the folder was changed \
-                     after the checkpoint"
-                        .to_string(),
+                    format!(
+                        "is missing, but the checkpoint expects it ({} bytes): the folder was \
+                         changed after the checkpoint",
+                        mark.bytes
+                    ),
                 ))
             }
             Err(e) => return Err(io_error(path, e)),

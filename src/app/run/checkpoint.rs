@@ -3,7 +3,7 @@
 //! as those of the unbroken run.
 //!
 //! **Content.** The scene as read; the run's options that shape its files (contact model,
-//! duration, label, checkpoint interval, step cap); the world ([`crate::WorldSnapshot`]:
+//! duration, label, checkpoint interval, step cap, `--steps`); the world ([`crate::WorldSnapshot`]:
 //! bodies, contact states with their tangential and rolling histories, moving walls, step
 //! count, time, step); each action's state (the pours' counts, from which their seeded
 //! random streams continue, and the sinks' and measurements' samples); each recorder's state
@@ -15,8 +15,9 @@
 //!
 //! **Version rule.** [`CHECKPOINT_VERSION`] changes whenever a field is added, removed or
 //! changes meaning (the world snapshot inside has its own version,
-//! [`crate::world::WORLD_SNAPSHOT_VERSION`]); a checkpoint of another version or format is
-//! refused with a message naming both versions.
+//! [`crate::world::WORLD_SNAPSHOT_VERSION`]); a checkpoint of a version this build does not
+//! read, or of another format, is refused with a message naming the versions. An older
+//! version whose fields are a subset of this one's is still read (version 1: no `--steps`).
 
 use super::guards::GuardState;
 use super::RunError;
@@ -30,8 +31,13 @@ use std::path::Path;
 /// The `format` of every checkpoint.
 pub const CHECKPOINT_FORMAT: &str = "rapier-rods checkpoint";
 
-/// The checkpoint layout this build writes and reads (see the module doc).
-pub const CHECKPOINT_VERSION: u32 = 1;
+/// The checkpoint layout this build writes (see the module doc). Version 2 added `--steps`
+/// to the run's options ([`RunSettings::steps`]).
+pub const CHECKPOINT_VERSION: u32 = 2;
+
+/// The oldest layout this build reads: version 1 is version 2 without `--steps` (a run
+/// started without it).
+const OLDEST_READ_VERSION: u32 = 1;
 
 /// The name of the checkpoint in the run's folder.
 pub const CHECKPOINT_FILE: &str = "checkpoint.json";
@@ -110,12 +116,14 @@ impl Checkpoint {
             ));
         }
         let version = value.get("version").and_then(|v| v.as_u64());
-        if version != Some(u64::from(CHECKPOINT_VERSION)) {
+        let readable = u64::from(OLDEST_READ_VERSION)..=u64::from(CHECKPOINT_VERSION);
+        if !version.is_some_and(|v| readable.contains(&v)) {
             return Err(bad(
                 path,
                 format!(
-                    "checkpoint version {}: this rapier-rods reads version {CHECKPOINT_VERSION} \
-                     only (resume it with the rapier-rods that wrote it)",
+                    "checkpoint version {}: this rapier-rods reads versions \
+                     {OLDEST_READ_VERSION} to {CHECKPOINT_VERSION} (resume it with the \
+                     rapier-rods that wrote it)",
                     version.map_or("(none)".to_string(), |v| v.to_string())
                 ),
             ));

@@ -97,6 +97,29 @@ fn guard_spec(scene: &Scene, max_steps: Option<f64>) -> Result<GuardSpec, RunErr
     Ok(spec)
 }
 
+/// The scene's remarks on its step ([`Scene::step_warnings`], made for its own duration and
+/// the DEM step `built_step`, s) redone for a run of `duration` (s) at `dt` (s) under `model`,
+/// where those differ.
+fn redo_step_warnings(
+    warnings: &mut Vec<String>,
+    scene: &Scene,
+    built_step: f64,
+    model: ContactModel,
+    duration: f64,
+    dt: f64,
+) {
+    if model == ContactModel::Paper && duration == scene.duration && dt == built_step {
+        return;
+    }
+    let stale = scene.step_warnings(scene.duration, built_step, "the time step");
+    warnings.retain(|w| !stale.contains(w));
+    let name = match model {
+        ContactModel::Rapier => "rapier's time step",
+        ContactModel::Paper => "the time step",
+    };
+    warnings.extend(scene.step_warnings(duration, dt, name));
+}
+
 /// Steps to reach `duration` at `dt`, refused above the cap (a sweep checks its variants
 /// with it before it runs them).
 pub(crate) fn step_count(duration: f64, dt: f64, cap: f64) -> Result<u64, RunError> {
@@ -235,16 +258,14 @@ impl Run {
             world.use_stock_contacts();
         }
         let dt = world.time_step();
-        if options.model == ContactModel::Rapier || duration != scene.duration {
-            // the scene's remarks saw its own duration and the DEM step: this run's differ
-            let stale = scene.step_warnings(scene.duration, built_step, "the time step");
-            warnings.retain(|w| !stale.contains(w));
-            let name = match options.model {
-                ContactModel::Rapier => "rapier's time step",
-                ContactModel::Paper => "the time step",
-            };
-            warnings.extend(scene.step_warnings(duration, dt, name));
-        }
+        redo_step_warnings(
+            &mut warnings,
+            scene,
+            built_step,
+            options.model,
+            duration,
+            dt,
+        );
         if let Some(every) = options.checkpoint_every.filter(|&t| t < dt) {
             // a checkpoint is written and synced to disk each time: one every step would
             // make the run crawl, for no state that is not in the next one
@@ -317,6 +338,15 @@ impl Run {
         let built = scene.build()?;
         let world = RodWorld::load(&cp.world)?;
         let dt = world.time_step();
+        let mut scene_warnings = built.warnings;
+        redo_step_warnings(
+            &mut scene_warnings,
+            &scene,
+            built.time_step,
+            settings.model,
+            settings.duration,
+            dt,
+        );
         let mut total_steps = step_count(settings.duration, dt, settings.max_steps)?;
         if let Some(n) = settings.steps {
             total_steps = total_steps.min(n);
@@ -369,7 +399,7 @@ impl Run {
             resumed: true,
             wall_before: cp.wall_time_s,
             part_started: None,
-            scene_warnings: built.warnings,
+            scene_warnings,
             progress: options.progress,
             progress_group: options.progress_group.clone(),
             handle_signals: options.handle_signals,

@@ -103,7 +103,8 @@ impl Recorder for Contacts {
                 }
             }
             ContactModel::Rapier => {
-                if self.names.is_empty() {
+                // rods poured since the last sample have no name yet
+                if self.names.len() != world.dem.rod_count() + world.dem.walls().len() {
                     self.names = collider_names(world);
                 }
                 let name = |c: ColliderHandle| {
