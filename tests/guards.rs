@@ -20,6 +20,18 @@ fn folder(name: &str) -> PathBuf {
     dir
 }
 
+/// `rapier-rods resume` of the checkpoint in `out`, quiet.
+fn resume(out: &Path) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_rapier-rods"))
+        .args([
+            "resume",
+            &out.join("checkpoint.json").to_string_lossy(),
+            "--quiet",
+        ])
+        .output()
+        .unwrap()
+}
+
 /// Runs `scene` (written beside `out`) with `args`; the output and the wall time.
 fn run(name: &str, scene: &Value, args: &[&str]) -> (Output, PathBuf, Duration) {
     let out = folder(name);
@@ -262,14 +274,7 @@ fn remarks_made_for_the_scenes_step_and_duration_give_way_to_the_runs() {
     let (o, out, _) = run("stale-duration", &s, &args);
     assert!(o.status.success(), "{}", stderr(&o));
     assert_eq!(about(&warnings_of(&out), "duration = 1e-9"), 0);
-    let resumed = Command::new(env!("CARGO_BIN_EXE_rapier-rods"))
-        .args([
-            "resume",
-            &out.join("checkpoint.json").to_string_lossy(),
-            "--quiet",
-        ])
-        .output()
-        .unwrap();
+    let resumed = resume(&out);
     assert!(resumed.status.success(), "{}", stderr(&resumed));
     assert_eq!(about(&warnings_of(&out), "duration = 1e-9"), 0);
 }
@@ -317,14 +322,7 @@ fn a_force_beyond_the_contacts_stops_at_the_first_step_with_the_last_good_state(
     }
     assert_whole(&out);
     // the checkpoint holds the state before the step: resuming it fails the same way
-    let resumed = Command::new(env!("CARGO_BIN_EXE_rapier-rods"))
-        .args([
-            "resume",
-            &out.join("checkpoint.json").to_string_lossy(),
-            "--quiet",
-        ])
-        .output()
-        .unwrap();
+    let resumed = resume(&out);
     assert_eq!(resumed.status.code(), Some(1));
     assert!(stderr(&resumed).contains("step 1,"), "{}", stderr(&resumed));
 }

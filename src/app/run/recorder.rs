@@ -39,6 +39,18 @@ pub struct Frame<'a> {
     pub time: f64,
 }
 
+impl<'a> Frame<'a> {
+    /// The world as it stands: its steps and time.
+    pub fn now(world: &'a RodWorld, rods: &'a RodTable) -> Self {
+        Frame {
+            world,
+            rods,
+            step: world.steps(),
+            time: world.time(),
+        }
+    }
+}
+
 /// The rods of the world by index (shape, fixed, present), kept in step with the world by
 /// the loop (rods may be added or removed during a run).
 #[derive(Clone, Debug, Default)]

@@ -171,12 +171,7 @@ impl Run {
             state: GuardState::start(&world),
         };
         let rods = RodTable::of(&world);
-        let frame = Frame {
-            world: &world,
-            rods: &rods,
-            step: world.steps(),
-            time: world.time(),
-        };
+        let frame = Frame::now(&world, &rods);
         for r in &mut recorders {
             r.start(options.out_dir.as_deref(), &frame)?;
         }
@@ -597,12 +592,7 @@ impl Run {
                 None
             }
         };
-        let frame = Frame {
-            world: &self.world,
-            rods: &self.rods,
-            step: self.world.steps(),
-            time: self.world.time(),
-        };
+        let frame = Frame::now(&self.world, &self.rods);
         for r in &mut self.recorders {
             // best effort: the error that stopped the run is the one to report
             let _ = r.on_failure(&frame);
@@ -621,12 +611,7 @@ impl Run {
     /// Closes every output and writes `summary.json`.
     fn finish(mut self, wall: f64, stopped_by: Option<i32>) -> Result<RunResult, RunError> {
         let mut result = RunResult::default();
-        let frame = Frame {
-            world: &self.world,
-            rods: &self.rods,
-            step: self.world.steps(),
-            time: self.world.time(),
-        };
+        let frame = Frame::now(&self.world, &self.rods);
         for r in &mut self.recorders {
             r.finish(&frame, &mut result)?;
         }
