@@ -232,6 +232,7 @@ fn a_duration_shorter_than_rapiers_step_is_warned() {
         1,
         "{warnings:?}"
     );
+    // 50 ms is three of rapier's steps, exactly
     assert_eq!(about("output.vtk_interval"), 0, "{warnings:?}");
     assert_eq!(about("duration"), 1, "{warnings:?}");
 }
@@ -266,6 +267,18 @@ fn remarks_made_for_the_scenes_step_and_duration_give_way_to_the_runs() {
         1
     );
     assert_eq!(about(&warnings, "than the time step"), 0, "{warnings:?}");
+    // 25 ms is 1.5 of rapier's steps: rounded to 2, samples come every 33 ms, and it says so
+    s["output"]["vtk_interval"] = json!(0.025);
+    let (o, out, _) = run(
+        "coarse-rapier",
+        &s,
+        &["--law", "rapier", "--duration", "0.05"],
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let warnings = warnings_of(&out);
+    let expected = "output.vtk_interval = 0.025 is not near a whole number of rapier's time \
+                    steps (1.667e-2 s): a sample every 2 steps, 3.333e-2 s";
+    assert_eq!(about(&warnings, expected), 1, "{warnings:?}");
     // a scene of 1 ns, run for 1 ms with checkpoints: no remark on the scene's duration,
     // resumed or not
     let mut s = base();

@@ -103,6 +103,12 @@ pub const INITIAL_OVERLAP_TOLERANCE: f64 = 1e-6;
 /// very long.
 pub const MANY_STEPS: f64 = 1e9;
 
+/// How far (a fraction of it) the time between samples may be from an output interval before
+/// the run says so: an interval is rounded to a whole number of steps, which a step of a few
+/// hundred per interval hides and rapier's 1/60 s step does not (0.025 s samples every
+/// 0.033 s).
+const INTERVAL_TOLERANCE: f64 = 0.1;
+
 /// Standard gravity (m/s²) used for the chute's default gravity.
 pub const STANDARD_GRAVITY: f64 = 9.81;
 
@@ -1020,13 +1026,25 @@ impl Scene {
         ];
         let mut warnings: Vec<String> = intervals
             .iter()
-            .filter(|(_, v)| *v < time_step)
-            .map(|(field, v)| {
-                format!(
-                    "{field} = {} is shorter than {step_name} {time_step:.3e} s: a sample \
-                     every step",
-                    num(*v)
-                )
+            .filter_map(|&(field, v)| {
+                // a run samples every whole number of steps nearest the interval, at least one
+                let steps = (v / time_step).round().max(1.0);
+                let sampled = steps * time_step;
+                if v < time_step {
+                    Some(format!(
+                        "{field} = {} is shorter than {step_name} {time_step:.3e} s: a sample \
+                         every step",
+                        num(v)
+                    ))
+                } else if (sampled - v).abs() > INTERVAL_TOLERANCE * v {
+                    Some(format!(
+                        "{field} = {} is not near a whole number of {step_name}s \
+                         ({time_step:.3e} s): a sample every {steps} steps, {sampled:.3e} s",
+                        num(v)
+                    ))
+                } else {
+                    None
+                }
             })
             .collect();
         let steps = duration / time_step;
