@@ -804,13 +804,17 @@ fn not_an_object(text: &str, path: Option<&Path>) -> Option<SceneError> {
     })
 }
 
-/// A scene from JSON text; an error comes with the path of the field it is about (empty
-/// for the whole text).
-fn parse(text: &str) -> Result<Scene, (String, serde_json::Error)> {
+/// A scene from JSON text (from the file `path`, if any); an error names the field it is
+/// about, and the file.
+fn parse(text: &str, path: Option<&Path>) -> Result<Scene, SceneError> {
+    if let Some(e) = not_an_object(text, path) {
+        return Err(e);
+    }
     let mut de = serde_json::Deserializer::from_str(text);
     let scene = serde_path_to_error::deserialize(&mut de)
-        .map_err(|e| (e.path().to_string(), e.into_inner()))?;
-    de.end().map_err(|e| (String::new(), e))?;
+        .map_err(|e| SceneError::from_json((e.path().to_string(), e.into_inner()), path))?;
+    de.end()
+        .map_err(|e| SceneError::from_json((String::new(), e), path))?;
     Ok(scene)
 }
 
@@ -818,10 +822,7 @@ impl Scene {
     /// Parses a scene from JSON text. Only syntax, types and field names are checked here:
     /// call [`Scene::validate`] or [`Scene::build`] for the values.
     pub fn from_json(text: &str) -> Result<Scene, SceneError> {
-        if let Some(e) = not_an_object(text, None) {
-            return Err(e);
-        }
-        parse(text).map_err(|e| SceneError::from_json(e, None))
+        parse(text, None)
     }
 
     /// Reads and parses a scene file; errors name the file.
@@ -830,10 +831,7 @@ impl Scene {
             path: path.to_path_buf(),
             source,
         })?;
-        if let Some(e) = not_an_object(&text, Some(path)) {
-            return Err(e);
-        }
-        let scene = parse(&text).map_err(|e| SceneError::from_json(e, Some(path)))?;
+        let scene = parse(&text, Some(path))?;
         Ok(scene.with_paths_from(path.parent().unwrap_or(Path::new(""))))
     }
 
@@ -885,8 +883,19 @@ impl Scene {
     }
 
     /// Builds the world: materials and pairs, gravity, the chute and walls, the rods, then
-    /// the time step (automatic or given).
+    /// the time step (automatic or given). Its warnings include the remarks on a run of the
+    /// scene's duration at that step: output intervals or the duration shorter than the step,
+    /// an interval far from a whole number of steps, a very long run.
     pub fn build(&self) -> Result<BuiltScene, SceneError> {
+        let mut built = self.build_world()?;
+        let remarks = self.step_warnings(self.duration, built.time_step, "the time step");
+        built.warnings.extend(remarks);
+        Ok(built)
+    }
+
+    /// [`Scene::build`] without the remarks on the step, for a run that makes its own (its
+    /// step may be rapier's, its duration an option's).
+    pub(crate) fn build_world(&self) -> Result<BuiltScene, SceneError> {
         let mut warnings = Vec::new();
         if let Some(name) = &self.name {
             let chars = name.chars().count();
@@ -993,7 +1002,6 @@ impl Scene {
                 dt
             }
         };
-        warnings.extend(self.step_warnings(self.duration, time_step, "the time step"));
         Ok(BuiltScene {
             world,
             rods: handles,

@@ -67,9 +67,9 @@ pub enum OutputError {
 }
 
 /// Formats a number for text files (CSV, VTK): shortest text that reads back to the
-/// same `f64` (a zero as `0`, whatever its sign); plain decimal for ordinary magnitudes, exponent form for very small
-/// or very large ones (e.g. `1.5e-9`), so that values never turn into long runs of
-/// zeros.
+/// same `f64` (a zero as `0`, whatever its sign); plain decimal for ordinary magnitudes,
+/// exponent form for very small or very large ones (e.g. `1.5e-9`), so that values never
+/// turn into long runs of zeros.
 pub(crate) fn fmt_num(v: f64) -> String {
     let a = v.abs();
     if v == 0.0 {

@@ -35,9 +35,7 @@ fn folder_error(dir: &Path, message: String) -> RunError {
 /// Checks, writing nothing, that [`prepare`] would take `dir` for a run writing `files`: that
 /// it is a folder or does not exist yet, and that it holds no run's files unless `force`.
 pub fn check(dir: &Path, files: &[PathBuf], force: bool) -> Result<(), RunError> {
-    if dir.exists() && !dir.is_dir() {
-        return Err(folder_error(dir, "is not a folder".to_string()));
-    }
+    refuse_non_folder(dir)?;
     if !dir.exists() || force {
         return Ok(());
     }
@@ -48,9 +46,7 @@ pub fn check(dir: &Path, files: &[PathBuf], force: bool) -> Result<(), RunError>
 /// that a file can be written in it, and refuses it if it holds a run's files, unless
 /// `force` (then those files and folders are deleted, nothing else).
 pub fn prepare(dir: &Path, files: &[PathBuf], force: bool) -> Result<(), RunError> {
-    if dir.exists() && !dir.is_dir() {
-        return Err(folder_error(dir, "is not a folder".to_string()));
-    }
+    refuse_non_folder(dir)?;
     std::fs::create_dir_all(dir)
         .map_err(|e| folder_error(dir, format!("cannot be created: {e}")))?;
     check_writable(dir)?;
@@ -65,6 +61,14 @@ pub fn prepare(dir: &Path, files: &[PathBuf], force: bool) -> Result<(), RunErro
             std::fs::remove_file(&path)
         };
         removed.map_err(|e| folder_error(dir, format!("cannot delete {}: {e}", path.display())))?;
+    }
+    Ok(())
+}
+
+/// The error for a `dir` that exists and is not a folder.
+fn refuse_non_folder(dir: &Path) -> Result<(), RunError> {
+    if dir.exists() && !dir.is_dir() {
+        return Err(folder_error(dir, "is not a folder".to_string()));
     }
     Ok(())
 }

@@ -178,8 +178,8 @@ pub fn check_run(scene: &Scene, options: &RunOptions) -> Result<(), RunError> {
 }
 
 /// Continues the run of the checkpoint at `path` in its folder, up to `duration` (s; `None`:
-/// the duration the run was started with, or its `--steps`), with `options`' progress bar and signal handling
-/// (its other fields are those of the checkpointed run).
+/// the duration the run was started with, or its `--steps`), with `options`' progress bar
+/// and signal handling (its other fields are those of the checkpointed run).
 pub fn resume_run(
     path: &Path,
     duration: Option<f64>,

@@ -97,27 +97,26 @@ fn guard_spec(scene: &Scene, max_steps: Option<f64>) -> Result<GuardSpec, RunErr
     Ok(spec)
 }
 
-/// The scene's remarks on its step ([`Scene::step_warnings`], made for its own duration and
-/// the DEM step `built_step`, s) redone for a run of `duration` (s) at `dt` (s) under `model`,
-/// where those differ.
-fn redo_step_warnings(
-    warnings: &mut Vec<String>,
+/// The remarks on a run of `duration` (s) at its step `dt` (s) under `model`
+/// ([`Scene::step_warnings`]), and the steps it runs, refused above `cap` steps: to its
+/// duration, or `steps` (`--steps`) if fewer.
+fn run_length(
     scene: &Scene,
-    built_step: f64,
     model: ContactModel,
     duration: f64,
     dt: f64,
-) {
-    if model == ContactModel::Paper && duration == scene.duration && dt == built_step {
-        return;
-    }
-    let stale = scene.step_warnings(scene.duration, built_step, "the time step");
-    warnings.retain(|w| !stale.contains(w));
+    cap: f64,
+    steps: Option<u64>,
+) -> Result<(Vec<String>, u64), RunError> {
     let name = match model {
         ContactModel::Rapier => "rapier's time step",
         ContactModel::Paper => "the time step",
     };
-    warnings.extend(scene.step_warnings(duration, dt, name));
+    let total = step_count(duration, dt, cap)?;
+    Ok((
+        scene.step_warnings(duration, dt, name),
+        steps.map_or(total, |n| total.min(n)),
+    ))
 }
 
 /// Steps to reach `duration` at `dt`, refused above the cap (a sweep checks its variants
@@ -240,27 +239,18 @@ impl Run {
             }
         }
         let spec = guard_spec(scene, options.max_steps)?;
-        let built = scene.build()?;
+        let built = scene.build_world()?;
         let BuiltScene {
             mut world,
             mut warnings,
             chute,
             bulk,
-            time_step: built_step,
             ..
         } = built;
         if options.model == ContactModel::Rapier {
             world.use_stock_contacts();
         }
         let dt = world.time_step();
-        redo_step_warnings(
-            &mut warnings,
-            scene,
-            built_step,
-            options.model,
-            duration,
-            dt,
-        );
         if let Some(every) = options.checkpoint_every.filter(|&t| t < dt) {
             // a checkpoint is written and synced to disk each time: one every step would
             // make the run crawl, for no state that is not in the next one
@@ -270,10 +260,15 @@ impl Run {
                 &format!("must be at least the time step {dt:.3e} s"),
             ));
         }
-        let mut total_steps = step_count(duration, dt, spec.max_steps)?;
-        if let Some(n) = options.steps {
-            total_steps = total_steps.min(n);
-        }
+        let (remarks, total_steps) = run_length(
+            scene,
+            options.model,
+            duration,
+            dt,
+            spec.max_steps,
+            options.steps,
+        )?;
+        warnings.extend(remarks);
         let settings = RunSettings {
             model: options.model,
             duration,
@@ -330,22 +325,19 @@ impl Run {
             settings.steps = None;
         }
         let scene = cp.scene.clone();
-        let built = scene.build()?;
+        let built = scene.build_world()?;
         let world = RodWorld::load(&cp.world)?;
         let dt = world.time_step();
-        let mut scene_warnings = built.warnings;
-        redo_step_warnings(
-            &mut scene_warnings,
+        let (remarks, total_steps) = run_length(
             &scene,
-            built.time_step,
             settings.model,
             settings.duration,
             dt,
-        );
-        let mut total_steps = step_count(settings.duration, dt, settings.max_steps)?;
-        if let Some(n) = settings.steps {
-            total_steps = total_steps.min(n);
-        }
+            settings.max_steps,
+            settings.steps,
+        )?;
+        let mut scene_warnings = built.warnings;
+        scene_warnings.extend(remarks);
         let ctx = RunContext {
             scene: &scene,
             model: settings.model,

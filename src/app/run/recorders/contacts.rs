@@ -125,6 +125,10 @@ impl Recorder for Contacts {
                         (name(pair.collider1), name(pair.collider2));
                     // a rod first, as the DEM's rows have it
                     let rod_second = rod2 && !rod1;
+                    let (body1, body2) = match rod_second {
+                        false => (name1, name2),
+                        true => (name2, name1),
+                    };
                     for m in pair.manifolds() {
                         if m.points.is_empty() {
                             continue;
@@ -136,14 +140,10 @@ impl Recorder for Contacts {
                             false => c1.position().transform_point(m.points[0].local_p1),
                             true => c2.position().transform_point(m.points[0].local_p2),
                         };
-                        let (body1, body2) = match rod_second {
-                            false => (name1.clone(), name2.clone()),
-                            true => (name2.clone(), name1.clone()),
-                        };
                         csv.write_contact(&ContactSample {
                             time: t,
-                            body1,
-                            body2,
+                            body1: body1.clone(),
+                            body2: body2.clone(),
                             pattern: "rapier".to_string(),
                             overlap,
                             normal_force: impulse / dt,
