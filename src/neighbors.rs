@@ -16,6 +16,21 @@
 //! `max d_r + max d_w > s`, and whenever bodies are added or removed. The test compares it with
 //! a brute-force search every step (`tests/neighbors.rs`).
 //!
+//! **Between rebuilds.** The same bound skips work on listed pairs. Each rod's travel is summed
+//! step by step (the larger displacement of its axis ends from one step to the next), and the
+//! travel between two steps bounds how far any point of its axis has moved. Two rods found
+//! `g` apart close by at most the sum of their travels since, so the pair is not looked at
+//! again until that sum has grown by `g` ([`RodPair::apart_while`]): a bed's side-by-side
+//! neighbours a few nanometres apart, or a gas's listed pairs, cost a comparison a step
+//! instead of a segment distance. A rod found over a face's polygon, its ends more than a
+//! cap's patch inside its sides, stays there while its travel is below that room, and the
+//! face's contact skips the polygon's tests ([`WallPair::inside_while`]; only while the wall
+//! is at its pose of the last build). Both margins leave a rounding allowance of about 4 500
+//! ulps of the magnitudes involved, and both are reset at every build. The skipped work would
+//! have found no contact, or the same one: a run whose list is rebuilt at every step (a skin
+//! of 1e-12 m, which resets both before any use) ends with the same poses to the last bit
+//! (`tests/neighbors.rs`, rods sliding into each other and over a table's sides).
+//!
 //! **How.** Rod pairs from parry's [`Bvh`] over the rods' axis boxes (inflated by `r + s/2`),
 //! self-traversed, then filtered by the exact segment distance; wall features from a static
 //! [`Bvh`] per bounded wall, queried with each rod's box in the wall's frame grown by `r + s`
@@ -37,6 +52,13 @@ pub struct RodPair {
     pub i: u32,
     /// The second rod.
     pub j: u32,
+    /// The two rods stay apart while the sum of their travels (how far each rod's axis ends
+    /// have gone, step by step, as the pipeline sums them) is below this (m): the sum when
+    /// their distance was last computed, plus the gap between their surfaces then, less a
+    /// rounding margin. Two segments whose points have moved by `d_1` and `d_2` have closed by
+    /// at most `d_1 + d_2`, so until then the pair is skipped without its distance. 0 (a new
+    /// pair): not known.
+    pub apart_while: f64,
     /// The contact's state.
     pub state: ContactState,
 }
@@ -50,6 +72,12 @@ pub struct WallPair {
     pub wall: u32,
     /// The feature.
     pub feature: Feature,
+    /// For a face of a wall that has not moved since the list's build: the rod's axis lies
+    /// over the face's polygon, both ends more than a cap patch inside its sides, while the
+    /// rod's travel (see [`RodPair::apart_while`]) is below this (m), and the contact skips
+    /// the polygon's tests ([`crate::contact::geometry::rod_face_contact_over`]). 0: not
+    /// known (and for edges and vertices).
+    pub inside_while: f64,
     /// The contact's state.
     pub state: ContactState,
 }
@@ -364,6 +392,7 @@ impl NeighborList {
                 self.rod_pairs.push(RodPair {
                     i,
                     j,
+                    apart_while: 0.0,
                     state: ContactState::default(),
                 });
             }
@@ -398,6 +427,7 @@ impl NeighborList {
             rod: i as u32,
             wall: w,
             feature,
+            inside_while: 0.0,
             state: ContactState::default(),
         };
         match wall.tree() {

@@ -315,3 +315,87 @@ fn the_skin_changes_the_rebuilds_and_not_one_bit_of_the_motion() {
         }
     }
 }
+
+/// Rods sliding over a table top (a bounded face, 4 cm by 2 cm) at up to 0.8 m/s, into each
+/// other and off its sides onto a floor 2 cm below, with skin `skin` (m); returns the rods' poses after
+/// `steps` steps, the list builds, and how many rods have their centre past the table's sides.
+fn table_slide(skin: f64, steps: usize) -> (Vec<Pose>, u64, usize) {
+    let mut materials = MaterialSet::new();
+    let soft = insert_soft(&mut materials);
+    materials
+        .set_default_pair(PairProperties::new(0.3, 0.5))
+        .unwrap();
+    let settings = DemSettings {
+        skin: Some(skin),
+        ..Default::default()
+    };
+    let mut w = RodWorld::with_settings(materials, settings).unwrap();
+    w.set_gravity(Vector::new(0.0, 0.0, -9.81)).unwrap();
+    let top = Pose::from_translation(Vector::new(0.0, 0.0, -0.005));
+    w.insert_wall(WallBuilder::cuboid(
+        Vector::new(0.02, 0.01, 0.005),
+        top,
+        soft,
+    ))
+    .unwrap();
+    w.insert_wall(WallBuilder::plane(
+        Vector::new(0.0, 0.0, -0.02),
+        Vector::Z,
+        soft,
+    ))
+    .unwrap();
+    // a 4 x 4 grid of rods lying on the top, each row's rods sliding into each other along
+    // x, and the outer rows off the table along y
+    let mut rng = Rng(0x007a_b1e5_11de);
+    for i in 0..16 {
+        let (ix, iy) = ((i % 4) as f64 - 1.5, (i / 4) as f64 - 1.5);
+        // 2 mm between the ends and between the sides
+        let c = Vector::new(ix * 10e-3, iy * 4e-3, RAD - 1e-7);
+        let axis = Vector::new(1.0, 0.2 * (rng.next() - 0.5), 0.0);
+        let v = Vector::new(rng.next() - 0.5 - ix, iy + rng.next() - 0.5, 0.0) * 0.4;
+        w.insert_rod(
+            RodBuilder::new(RAD, LEN, soft)
+                .translation(c)
+                .axis(axis)
+                .linvel(v),
+        )
+        .unwrap();
+    }
+    w.use_auto_time_step().unwrap();
+    for _ in 0..steps {
+        w.step();
+    }
+    let poses: Vec<Pose> = w
+        .dem
+        .rods()
+        .map(|(h, _, _)| *w.rod_body(h).position())
+        .collect();
+    let off = poses
+        .iter()
+        .filter(|p| p.translation.x.abs() > 0.02 || p.translation.y.abs() > 0.01)
+        .count();
+    (poses, w.dem.list_builds(), off)
+}
+
+/// The pair walk skips a rod pair while the rods' travel since they were last found apart is
+/// below their gap then (`RodPair::apart_while`), and a face's polygon tests while a rod's
+/// travel is below its room inside the polygon (`WallPair::inside_while`). A skin so thin that
+/// the list is rebuilt at every step resets both before any use: the same run without them.
+/// On rods that slide into each other and over the sides of a table top, the two runs end
+/// with the same poses to the last bit.
+#[test]
+fn the_pair_walks_shortcuts_change_not_one_bit_of_the_motion() {
+    let steps = 12_000;
+    let (fast, fast_builds, off) = table_slide(2e-4, steps);
+    let (exact, exact_builds, _) = table_slide(1e-12, steps);
+    println!("builds {fast_builds} against {exact_builds}; {off} of 16 rods past the sides");
+    assert!(exact_builds as usize >= steps, "{exact_builds} builds");
+    assert!(fast_builds * 20 < exact_builds, "{fast_builds} builds");
+    assert!((4..16).contains(&off), "{off} rods past the table's sides");
+    for (i, (a, b)) in fast.iter().zip(&exact).enumerate() {
+        assert!(
+            a.translation == b.translation && a.rotation == b.rotation,
+            "rod {i}: {a:?} against {b:?}"
+        );
+    }
+}

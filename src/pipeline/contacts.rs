@@ -3,7 +3,10 @@
 //! here allocates once its buffers are warm.
 
 use super::{CandidateSource, ContactOther, ContactRecord, RodEntry, WallEntry};
-use crate::contact::geometry::{rod_rod_contact_of_radii, RodAxis, RodPairRadii};
+use crate::contact::geometry::{
+    face_inside_margin, rod_face_contact_over, rod_rod_contact_at, ClosestPoints, Face, RodAxis,
+    RodPairRadii,
+};
 use crate::contact::stiffness::{line_fit_half_width, LineFitStrip};
 use crate::contact::{
     contact_forces, ContactForces, ContactState, Kinematics, LawSettings, LineLaw, LineSpring,
@@ -14,6 +17,7 @@ use crate::neighbors::{
     end_displacement_sq, ListedWall, NeighborList, RodPair, RodsView, WallPair,
 };
 use crate::registry::{EntityKind, Registry};
+use crate::wall::Feature;
 use rapier3d_f64::dynamics::{RigidBody, RigidBodySet};
 use rapier3d_f64::geometry::{ColliderSet, NarrowPhase};
 use rapier3d_f64::math::{Matrix, Pose, Vector};
@@ -52,6 +56,10 @@ pub(crate) struct ContactStage {
     /// The largest squared displacement of a present rod's axis end since the list's last
     /// build (m²), measured by `read_rods`; infinite when the list must be rebuilt anyway.
     largest_end_displacement_sq: f64,
+    /// How far each rod has travelled (m): the sum over the steps of the larger displacement
+    /// of its axis ends from one call to the next, a bound on how far any point of its axis
+    /// has moved between any two calls (see [`RodPair::apart_while`]).
+    travel: Vec<f64>,
     accumulated: Vec<(Vector, Vector)>,
     had_force: Vec<bool>,
     movable: Vec<bool>,
@@ -89,6 +97,7 @@ impl ContactStage {
         self.ends
             .push([axis.point(-axis.half_length), axis.point(axis.half_length)]);
         self.axes.push(axis);
+        self.travel.push(0.0);
         self.previous_velocity.push(velocity);
         self.velocity_now.push(velocity);
         self.accumulated.push((Vector::ZERO, Vector::ZERO));
@@ -241,6 +250,7 @@ impl ContactStage {
                     if let Some(tolerance) = proxy_tolerance {
                         self.proxies.note(i, &ends, tolerance);
                     }
+                    self.travel[i] += end_displacement_sq(&ends, &self.ends[i]).sqrt();
                     self.ends[i] = ends;
                     if self.had_force[i] {
                         // a rod with contacts a step ago most likely has some now: its
@@ -358,6 +368,7 @@ impl ContactStage {
             skip_records,
             sums,
             axes,
+            travel,
             previous_velocity,
             accumulated,
             present,
@@ -373,7 +384,13 @@ impl ContactStage {
             .iter_mut()
             .zip(rod_pair_terms.iter_mut())
         {
-            let mut touch = rod_pair_touch(pair, terms, ctx, axes, present);
+            let now = StepView {
+                axes,
+                travel,
+                present,
+                wall_moved: &[],
+            };
+            let mut touch = rod_pair_touch(pair, terms, ctx, &now);
             // the terms are there whenever the rods touch: `rod_pair_touch` filled them
             let (Some(contact), Some(terms)) = (&mut touch, terms.as_ref()) else {
                 pair.state = ContactState::default();
@@ -418,6 +435,8 @@ impl ContactStage {
             skip_records,
             sums,
             axes,
+            travel,
+            wall_moved,
             previous_velocity,
             accumulated,
             present,
@@ -433,7 +452,13 @@ impl ContactStage {
             let i = pair.rod as usize;
             let mut spring =
                 wall_springs[i * ctx.materials + ctx.walls[pair.wall as usize].material.0];
-            let mut touch = wall_pair_touch(pair, ctx, axes, present);
+            let now = StepView {
+                axes,
+                travel,
+                present,
+                wall_moved,
+            };
+            let mut touch = wall_pair_touch(pair, ctx, &now);
             let Some(contact) = &mut touch else {
                 pair.state = ContactState::default();
                 continue;
@@ -487,6 +512,7 @@ impl ContactStage {
             skip_records,
             sums,
             axes,
+            travel,
             accumulated,
             present,
             kinematics: kin,
@@ -499,7 +525,8 @@ impl ContactStage {
         let mut sink = Sink::new(accumulated, records, *skip_records, sums);
         let pairs = list.rod_pairs_mut();
         rod_outcomes.resize(pairs.len(), None);
-        let (axes, present, kin, kin_step, step) = (&*axes, &*present, &*kin, &*kin_step, *step);
+        let (axes, travel, present) = (&*axes, &*travel, &*present);
+        let (kin, kin_step, step) = (&*kin, &*kin_step, *step);
         pairs
             .par_iter_mut()
             .zip(rod_outcomes.par_iter_mut())
@@ -507,7 +534,13 @@ impl ContactStage {
             .with_min_len(PARALLEL_CHUNK)
             .for_each(|((pair, out), terms)| {
                 *out = None;
-                let mut touch = rod_pair_touch(pair, terms, ctx, axes, present);
+                let now = StepView {
+                    axes,
+                    travel,
+                    present,
+                    wall_moved: &[],
+                };
+                let mut touch = rod_pair_touch(pair, terms, ctx, &now);
                 // the terms are there whenever the rods touch: `rod_pair_touch` filled them
                 let (Some(touch), Some(terms)) = (&mut touch, terms.as_ref()) else {
                     pair.state = ContactState::default();
@@ -537,6 +570,8 @@ impl ContactStage {
             skip_records,
             sums,
             axes,
+            travel,
+            wall_moved,
             accumulated,
             present,
             wall_kinematics,
@@ -550,7 +585,13 @@ impl ContactStage {
         let mut sink = Sink::new(accumulated, records, *skip_records, sums);
         let pairs = list.wall_pairs_mut();
         wall_outcomes.resize(pairs.len(), (None, f64::NAN));
-        let (axes, present, kin, kin_step, step) = (&*axes, &*present, &*kin, &*kin_step, *step);
+        let now = StepView {
+            axes,
+            travel,
+            present,
+            wall_moved,
+        };
+        let (axes, kin, kin_step, step) = (&*axes, &*kin, &*kin_step, *step);
         let (springs, walls) = (&*wall_springs, &*wall_kinematics);
         pairs
             .par_iter_mut()
@@ -561,7 +602,7 @@ impl ContactStage {
                 let i = pair.rod as usize;
                 let mut spring =
                     springs[i * ctx.materials + ctx.walls[pair.wall as usize].material.0];
-                let Some(mut contact) = wall_pair_touch(pair, ctx, axes, present) else {
+                let Some(mut contact) = wall_pair_touch(pair, ctx, &now) else {
                     pair.state = ContactState::default();
                     return;
                 };
@@ -631,25 +672,74 @@ pub(crate) struct Outcome {
     forces: crate::contact::ContactForces,
 }
 
+/// The rods as a step's pair walk reads them (`ContactStage`'s fields of the same names).
+#[derive(Clone, Copy)]
+struct StepView<'a> {
+    axes: &'a [RodAxis],
+    travel: &'a [f64],
+    present: &'a [bool],
+    /// How far each wall has moved since the list's build (m; empty for the rod pairs).
+    wall_moved: &'a [f64],
+}
+
 /// What two listed rods touch with, if they touch (the contact alone, as for walls; its line
 /// gets the pair's strip from [`set_rod_strip`]). `terms` is the pair's entry in
-/// `ContactStage::rod_pair_terms`, filled here at the pair's first contact.
+/// `ContactStage::rod_pair_terms`, filled here at the pair's first contact. A pair found
+/// apart is skipped until the rods have travelled (`travel`, see `ContactStage::travel`) the
+/// gap found ([`RodPair::apart_while`]).
 fn rod_pair_touch(
-    pair: &RodPair,
+    pair: &mut RodPair,
     terms: &mut Option<RodPairTerms>,
     ctx: &StageContext,
-    axes: &[RodAxis],
-    present: &[bool],
+    now: &StepView,
 ) -> Option<crate::contact::Contact> {
     let (i, j) = (pair.i as usize, pair.j as usize);
-    let (a, b) = (&axes[i], &axes[j]);
+    if !(now.present[i] && now.present[j]) {
+        return None;
+    }
+    let travelled = now.travel[i] + now.travel[j];
+    if travelled < pair.apart_while {
+        return None;
+    }
+    let (a, b) = (&now.axes[i], &now.axes[j]);
     let reach = a.half_length + a.radius + b.half_length + b.radius;
-    if !(present[i] && present[j]) || (a.center - b.center).length_squared() >= reach * reach {
+    if (a.center - b.center).length_squared() >= reach * reach {
+        return None;
+    }
+    let closest = ClosestPoints::of(a, b);
+    // the contact's own test (`rod_rod_contact_at`), made here to keep the gap it finds
+    let overlap = a.radius + b.radius - closest.distance;
+    if overlap <= 0.0 {
+        pair.apart_while = apart_while(a, b, travelled, -overlap);
         return None;
     }
     let terms = terms.get_or_insert_with(|| RodPairTerms::of(pair, ctx, a, b));
     let width = terms.strip.map_or(0.0, |strip| strip.half_width);
-    rod_rod_contact_of_radii(a, b, &terms.radii, ctx.settings.junctions, width)
+    rod_rod_contact_at(a, b, &closest, &terms.radii, ctx.settings.junctions, width)
+}
+
+/// Relative rounding margin of [`apart_while`]: the distances computed for a pair at two
+/// steps, and the travels summed between them, are each within a few ulps of the magnitudes
+/// involved (the coordinates, the travels); this is some 4 500 ulps of them.
+const APART_ROUNDING: f64 = 1e-12;
+
+/// [`RodPair::apart_while`] (m) of rods `a` and `b` found `gap` (m) apart when their travels
+/// summed to `travelled` (m): that sum plus the gap less the rounding margin, or 0 (not
+/// known) if the margin takes the whole gap.
+fn apart_while(a: &RodAxis, b: &RodAxis, travelled: f64, gap: f64) -> f64 {
+    let magnitude = a.center.abs().max_element()
+        + b.center.abs().max_element()
+        + a.half_length
+        + b.half_length
+        + a.radius
+        + b.radius
+        + travelled;
+    let free = gap - APART_ROUNDING * magnitude;
+    if free > 0.0 {
+        travelled + free
+    } else {
+        0.0
+    }
 }
 
 /// What a listed rod pair's contact takes from its rods' radii and materials alone (see
@@ -801,26 +891,48 @@ fn add_rod_outcome(
 /// by [`set_wall_spring`]). The contact is returned as the geometry made it, never moved in
 /// between: it is large, and each move is a copy in the per-contact path.
 fn wall_pair_touch(
-    pair: &WallPair,
+    pair: &mut WallPair,
     ctx: &StageContext,
-    axes: &[RodAxis],
-    present: &[bool],
+    now: &StepView,
 ) -> Option<crate::contact::Contact> {
     let i = pair.rod as usize;
-    if !present[i] {
+    if !now.present[i] {
         return None;
     }
-    // only an edge's line needs the fitted law's width (a square root and a division)
-    let width = match pair.feature {
-        crate::wall::Feature::Edge(_) => {
-            let e_star = wall_pair_constants(pair, ctx).e_star;
-            line_fit_half_width(axes[i].radius, e_star, ctx.settings.line_law)
+    let (rod, world) = (&now.axes[i], &ctx.walls[pair.wall as usize].world);
+    match pair.feature {
+        Feature::Face(f) => {
+            let face = &world.faces[f as usize];
+            // the bound holds for the face where it was measured: the wall at its built pose
+            let still = now.wall_moved[pair.wall as usize] == 0.0;
+            let inside = still && now.travel[i] < pair.inside_while;
+            if still && !inside {
+                pair.inside_while = inside_while(rod, face, now.travel[i]);
+            }
+            rod_face_contact_over(rod, face, inside)
         }
-        _ => 0.0,
-    };
-    ctx.walls[pair.wall as usize]
-        .world
-        .contact(pair.feature, &axes[i], width)
+        Feature::Edge(_) => {
+            // only an edge's line needs the fitted law's width (a square root and a division)
+            let e_star = wall_pair_constants(pair, ctx).e_star;
+            let width = line_fit_half_width(rod.radius, e_star, ctx.settings.line_law);
+            world.contact(pair.feature, rod, width)
+        }
+        Feature::Vertex(_) => world.contact(pair.feature, rod, 0.0),
+    }
+}
+
+/// [`WallPair::inside_while`] (m) of a rod on a face, the rod having travelled `travel` (m):
+/// that plus the room it has inside the face ([`face_inside_margin`]) less the rounding
+/// margin, or 0 (not known) if it has none.
+fn inside_while(rod: &RodAxis, face: &Face, travel: f64) -> f64 {
+    let magnitude =
+        rod.center.abs().max_element() + rod.half_length + rod.radius + face.magnitude() + travel;
+    let room = face_inside_margin(rod, face, APART_ROUNDING * magnitude);
+    if room > 0.0 {
+        travel + room
+    } else {
+        0.0
+    }
 }
 
 /// Gives a wall contact's line its spring per unit length. `spring` is the cached value or

@@ -756,6 +756,7 @@ impl RodWorld {
             rod_pairs.push(RodPair {
                 i: c.i,
                 j: c.j,
+                apart_while: 0.0,
                 state: c.state,
             });
         }
@@ -771,6 +772,7 @@ impl RodWorld {
                 rod: c.rod,
                 wall: c.wall,
                 feature: feature(c.feature, c.feature_index),
+                inside_while: 0.0,
                 state: c.state,
             });
         }

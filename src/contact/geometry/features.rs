@@ -130,6 +130,28 @@ impl Face {
         (inside, fade)
     }
 
+    /// How far (m) the rod's axis lies inside the polygon: the smallest distance of its two
+    /// end points to the sides (negative if one is outside, infinite for an unbounded plane).
+    /// As [`Face::inside_distance`] of the ends, up to rounding.
+    pub fn axis_inside_distance(&self, rod: &RodAxis) -> f64 {
+        self.sides()
+            .iter()
+            .map(|e| {
+                (rod.center - e.point).dot(e.inward)
+                    - rod.half_length * rod.axis.dot(e.inward).abs()
+            })
+            .fold(f64::INFINITY, f64::min)
+    }
+
+    /// The largest coordinate (m, in magnitude) of the face's points: the scale of the
+    /// rounding in its distances.
+    pub fn magnitude(&self) -> f64 {
+        self.sides()
+            .iter()
+            .map(|e| e.point.abs().max_element())
+            .fold(self.point.abs().max_element(), f64::max)
+    }
+
     /// The stretch `[lo, hi]` of the rod's axis parameters (within `[-L/2, L/2]`) whose points
     /// project into the polygon, or `None`.
     #[inline]

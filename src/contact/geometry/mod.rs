@@ -27,8 +27,13 @@ pub mod segment;
 
 pub use blend::{smoothstep, Junctions};
 pub use features::{Edge, Face, FaceEdge, Vertex};
-pub use rod_rod::{rod_rod_contact, rod_rod_contact_of_radii, RodPairRadii};
-pub use rod_wall::{rod_edge_contact, rod_face_contact, rod_vertex_contact};
+pub use rod_rod::{
+    rod_rod_contact, rod_rod_contact_at, rod_rod_contact_of_radii, ClosestPoints, RodPairRadii,
+};
+pub use rod_wall::{
+    face_inside_margin, rod_edge_contact, rod_face_contact, rod_face_contact_over,
+    rod_vertex_contact,
+};
 pub use segment::{
     any_perpendicular, axis_overlap, closest_axis_parameters, line_profile, line_profile_3,
     LineProfile, RodAxis,

@@ -33,6 +33,7 @@ use crate::contact::pattern::ContactPattern;
 use crate::contact::stiffness::{
     cap_cap_stiffness, cap_cylinder_stiffness, inclined_cylinder_stiffness, CrossedCurvatures,
 };
+use rapier3d_f64::math::Vector;
 
 /// Tolerance (relative to the radius) within which a closest point counts as an axis end.
 const END_TOLERANCE: f64 = 1e-9;
@@ -90,14 +91,62 @@ pub fn rod_rod_contact_of_radii(
     junctions: Junctions,
     line_half_width: f64,
 ) -> Option<Contact> {
+    let closest = ClosestPoints::of(a, b);
+    rod_rod_contact_at(a, b, &closest, radii, junctions, line_half_width)
+}
+
+/// The closest points of two rods' axis segments A and B.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ClosestPoints {
+    /// A's axis parameter (m from its centre).
+    pub s: f64,
+    /// B's axis parameter (m).
+    pub t: f64,
+    /// B's point (m).
+    pub on_b: Vector,
+    /// From B's point to A's (m).
+    pub gap: Vector,
+    /// `|gap|` (m): the rods' surfaces are `distance - r_A - r_B` apart.
+    pub distance: f64,
+}
+
+impl ClosestPoints {
+    /// The closest points of `a` and `b` ([`closest_axis_parameters`]).
+    pub fn of(a: &RodAxis, b: &RodAxis) -> Self {
+        let (s, t) = closest_axis_parameters(a, b);
+        let (on_a, on_b) = (a.point(s), b.point(t));
+        let gap = on_a - on_b;
+        ClosestPoints {
+            s,
+            t,
+            on_b,
+            gap,
+            distance: gap.length(),
+        }
+    }
+}
+
+/// [`rod_rod_contact_of_radii`] with the axes' closest points given (`closest`, of A and B
+/// in this order): the pipeline has them already when it looks at how far apart the rods are.
+pub fn rod_rod_contact_at(
+    a: &RodAxis,
+    b: &RodAxis,
+    closest: &ClosestPoints,
+    radii: &RodPairRadii,
+    junctions: Junctions,
+    line_half_width: f64,
+) -> Option<Contact> {
     debug_assert!(
         *radii == RodPairRadii::of(a, b),
         "the radius terms of another pair"
     );
-    let (s, t) = closest_axis_parameters(a, b);
-    let (pa, pb) = (a.point(s), b.point(t));
-    let gap = pa - pb;
-    let distance = gap.length();
+    let ClosestPoints {
+        s,
+        t,
+        on_b: pb,
+        gap,
+        distance,
+    } = *closest;
     let overlap = a.radius + b.radius - distance;
     if overlap <= 0.0 {
         return None;

@@ -30,6 +30,13 @@ use rapier3d_f64::math::Vector;
 
 /// Contact of a rod with a face, or `None` if the rod is clear of it.
 pub fn rod_face_contact(rod: &RodAxis, face: &Face) -> Option<Contact> {
+    rod_face_contact_over(rod, face, false)
+}
+
+/// [`rod_face_contact`], told whether the rod's whole axis is known to lie over the face's
+/// polygon with both ends at least [`cap_patch`] inside its sides (`inside`, see
+/// [`face_inside_margin`]): the polygon's tests are then skipped, with the same result.
+pub fn rod_face_contact_over(rod: &RodAxis, face: &Face, inside: bool) -> Option<Contact> {
     let h = rod.half_length;
     let r = rod.radius;
     let mut normal = face.normal;
@@ -46,7 +53,12 @@ pub fn rod_face_contact(rod: &RodAxis, face: &Face) -> Option<Contact> {
     // is on the far side of the wall (inside a solid box, across the bottom face). No such
     // part leaves the caps to decide on their own: an end exactly on a side that the face
     // owns ([`Face::contains`]) is the face's even where rounding clips the axis to nothing.
-    let stretch = face.clip(rod).and_then(|(s0, s1)| {
+    let over = if inside {
+        Some((-h, h))
+    } else {
+        face.clip(rod)
+    };
+    let stretch = over.and_then(|(s0, s1)| {
         if dz != 0.0 {
             let crossing = -z_center / dz;
             let (s0, s1) = if dz > 0.0 {
@@ -93,8 +105,12 @@ pub fn rod_face_contact(rod: &RodAxis, face: &Face) -> Option<Contact> {
         }
         let s = if i == 0 { -h } else { h };
         let end = rod.point(s);
-        let (inside, fade) = face.contains_and_fade(end);
-        if !inside || height(s) < 0.0 {
+        let (over, fade) = if inside {
+            (true, f64::INFINITY)
+        } else {
+            face.contains_and_fade(end)
+        };
+        if !over || height(s) < 0.0 {
             continue;
         }
         let outward = if i == 0 { -rod.axis } else { rod.axis };
@@ -156,9 +172,17 @@ pub fn rod_face_contact(rod: &RodAxis, face: &Face) -> Option<Contact> {
     })
 }
 
+/// How far (m) the rod's axis could move and keep [`rod_face_contact_over`]'s `inside`: how
+/// far its ends are inside the face's sides ([`Face::axis_inside_distance`]) beyond a cap
+/// patch, less `rounding` (m, the margin the caller keeps for the rounding of the two
+/// distances, its own and the polygon tests'); 0 or less if not inside.
+pub fn face_inside_margin(rod: &RodAxis, face: &Face, rounding: f64) -> f64 {
+    face.axis_inside_distance(rod) - cap_patch(rod.radius) - rounding
+}
+
 /// The radius (m) of a cap's Hertz patch on a wall at the blends' reference overlap:
 /// `sqrt(r δ_ref)`, `δ_ref` = [`BLEND_OVERLAP`] r.
-fn cap_patch(r: f64) -> f64 {
+pub fn cap_patch(r: f64) -> f64 {
     r * BLEND_OVERLAP.sqrt()
 }
 
@@ -310,6 +334,79 @@ mod tests {
         assert!((cap.overlap - 1e-6).abs() < 1e-15);
         assert!((cap.point.z + 0.5e-6).abs() < 1e-12);
         assert_eq!(c.pattern, ContactPattern::CapWall);
+    }
+
+    /// A rod known to lie over a face ([`rod_face_contact_over`] with `inside`) gets the same
+    /// contact as from the polygon's tests while its ends stay within the room that
+    /// [`face_inside_margin`] gave it: rods lying, tilted and standing, their ends from a patch
+    /// and a hair to two patches inside a rectangle's sides, each moved by a rigid motion whose
+    /// ends travel up to 0.999 of that room (the pipeline's rounding margin as the caller's).
+    #[test]
+    fn a_rod_known_to_be_over_a_face_gets_the_polygon_tests_answer() {
+        // the x sides at ±5 cm, the y sides far
+        let side = 0.05;
+        let corners = [
+            Vector::new(-side, -0.2, 0.0),
+            Vector::new(side, -0.2, 0.0),
+            Vector::new(side, 0.2, 0.0),
+            Vector::new(-side, 0.2, 0.0),
+        ];
+        let face = Face::polygon(&corners, Vector::Z);
+        let mut seed = 0x2545_f491_4f6c_dd1du64;
+        let mut next = move || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            (seed >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let patch = cap_patch(R);
+        let (mut compared, mut small_rooms) = (0, 0);
+        for k in 0..4000 {
+            let tilt = [0.0, 0.01, 0.3, 1.5][k % 4] * next();
+            let turn = std::f64::consts::TAU * next();
+            let axis = Vector::new(tilt.cos() * turn.cos(), tilt.cos() * turn.sin(), tilt.sin());
+            let reach = 0.05 * axis.x.abs();
+            // the nearer end from a hair over a patch to two patches inside an x side
+            let hair = [1e-9, 1e-6, 1e-3, 1.0][(k / 4) % 4];
+            let inside = patch * (1.0 + hair * next());
+            let x = (side - inside - reach) * if next() < 0.5 { 1.0 } else { -1.0 };
+            let depth = 1e-6 * next();
+            let z = R - depth + 0.05 * tilt.sin();
+            let r = rod(Vector::new(x, 0.5 * side * (next() - 0.5), z), axis);
+            let rounding = 1e-12 * (r.center.abs().max_element() + 0.05 + R + face.magnitude());
+            let room = face_inside_margin(&r, &face, rounding);
+            if room <= 0.0 {
+                continue;
+            }
+            if room < 1e-6 * patch {
+                small_rooms += 1;
+            }
+            // a turn about a random axis through the centre and a shift, the ends moving at
+            // most `0.999 room`
+            let angle = 0.999 * room / 0.05 * next();
+            let spin = rapier3d_f64::math::Rotation::from_scaled_axis(
+                Vector::new(next() - 0.5, next() - 0.5, next() - 0.5).normalize() * angle,
+            );
+            let shift = Vector::new(next() - 0.5, next() - 0.5, next() - 0.5).normalize()
+                * (0.999 * room - 0.05 * angle).max(0.0)
+                * next();
+            let moved = rod(r.center + shift, spin * r.axis);
+            let ends_moved = [-0.05, 0.05]
+                .map(|s| (moved.point(s) - r.point(s)).length())
+                .into_iter()
+                .fold(0.0, f64::max);
+            assert!(ends_moved < room, "{ends_moved} {room}");
+            assert_eq!(
+                rod_face_contact_over(&moved, &face, true),
+                rod_face_contact(&moved, &face),
+                "rod {k}: {moved:?}"
+            );
+            compared += 1;
+        }
+        assert!(
+            compared > 2500 && small_rooms > 500,
+            "{compared} {small_rooms}"
+        );
     }
 
     /// A square cut along its diagonal into two triangles that share that side (closed on
