@@ -379,17 +379,12 @@ impl ContactStage {
             ..
         } = self;
         let mut sink = Sink::new(accumulated, records, *skip_records, sums);
+        let now = StepView::of_rods(axes, travel, present);
         for (pair, terms) in list
             .rod_pairs_mut()
             .iter_mut()
             .zip(rod_pair_terms.iter_mut())
         {
-            let now = StepView {
-                axes,
-                travel,
-                present,
-                wall_moved: &[],
-            };
             let mut touch = rod_pair_touch(pair, terms, ctx, &now);
             // the terms are there whenever the rods touch: `rod_pair_touch` filled them
             let (Some(contact), Some(terms)) = (&mut touch, terms.as_ref()) else {
@@ -448,16 +443,16 @@ impl ContactStage {
             ..
         } = self;
         let mut sink = Sink::new(accumulated, records, *skip_records, sums);
+        let now = StepView {
+            axes,
+            travel,
+            present,
+            wall_moved,
+        };
         for pair in list.wall_pairs_mut() {
             let i = pair.rod as usize;
             let mut spring =
                 wall_springs[i * ctx.materials + ctx.walls[pair.wall as usize].material.0];
-            let now = StepView {
-                axes,
-                travel,
-                present,
-                wall_moved,
-            };
             let mut touch = wall_pair_touch(pair, ctx, &now);
             let Some(contact) = &mut touch else {
                 pair.state = ContactState::default();
@@ -525,8 +520,8 @@ impl ContactStage {
         let mut sink = Sink::new(accumulated, records, *skip_records, sums);
         let pairs = list.rod_pairs_mut();
         rod_outcomes.resize(pairs.len(), None);
-        let (axes, travel, present) = (&*axes, &*travel, &*present);
-        let (kin, kin_step, step) = (&*kin, &*kin_step, *step);
+        let now = StepView::of_rods(axes, travel, present);
+        let (axes, kin, kin_step, step) = (&*axes, &*kin, &*kin_step, *step);
         pairs
             .par_iter_mut()
             .zip(rod_outcomes.par_iter_mut())
@@ -534,12 +529,6 @@ impl ContactStage {
             .with_min_len(PARALLEL_CHUNK)
             .for_each(|((pair, out), terms)| {
                 *out = None;
-                let now = StepView {
-                    axes,
-                    travel,
-                    present,
-                    wall_moved: &[],
-                };
                 let mut touch = rod_pair_touch(pair, terms, ctx, &now);
                 // the terms are there whenever the rods touch: `rod_pair_touch` filled them
                 let (Some(touch), Some(terms)) = (&mut touch, terms.as_ref()) else {
@@ -680,6 +669,18 @@ struct StepView<'a> {
     present: &'a [bool],
     /// How far each wall has moved since the list's build (m; empty for the rod pairs).
     wall_moved: &'a [f64],
+}
+
+impl<'a> StepView<'a> {
+    /// The view of the rod pairs' walk, which reads no wall.
+    fn of_rods(axes: &'a [RodAxis], travel: &'a [f64], present: &'a [bool]) -> Self {
+        StepView {
+            axes,
+            travel,
+            present,
+            wall_moved: &[],
+        }
+    }
 }
 
 /// What two listed rods touch with, if they touch (the contact alone, as for walls; its line
