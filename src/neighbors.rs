@@ -17,19 +17,23 @@
 //! a brute-force search every step (`tests/neighbors.rs`).
 //!
 //! **Between rebuilds.** The same bound skips work on listed pairs. Each rod's travel is summed
-//! step by step (the larger displacement of its axis ends from one step to the next), and the
-//! travel between two steps bounds how far any point of its axis has moved. Two rods found
-//! `g` apart close by at most the sum of their travels since, so the pair is not looked at
-//! again until that sum has grown by `g` ([`RodPair::apart_while`]): a bed's side-by-side
-//! neighbours a few nanometres apart, or a gas's listed pairs, cost a comparison a step
-//! instead of a segment distance. A rod found over a face's polygon, its ends more than a
-//! cap's patch inside its sides, stays there while its travel is below that room, and the
-//! face's contact skips the polygon's tests ([`WallPair::inside_while`]; only while the wall
-//! is at its pose of the last build). Both margins leave a rounding allowance of about 4 500
-//! ulps of the magnitudes involved, and both are reset at every build. The skipped work would
-//! have found no contact, or the same one: a run whose list is rebuilt at every step (a skin
-//! of 1e-12 m, which resets both before any use) ends with the same poses to the last bit
-//! (`tests/neighbors.rs`, rods sliding into each other and over a table's sides).
+//! step by step (the larger displacement of its axis ends from one step to the next, each
+//! addition rounded up, so that no creep is lost in a large sum), and the travel between two
+//! steps bounds how far any point of its axis has moved. Two rods found `g` apart close by at
+//! most the sum of their travels since, so the pair is not looked at again until that sum has
+//! grown by `g` ([`RodPair::apart_while`]): a bed's side-by-side neighbours a few nanometres
+//! apart, or a gas's listed pairs, cost a comparison a step instead of a segment distance. A
+//! rod found over a face's polygon, its ends more than a cap's patch inside its sides, stays
+//! there while its travel is below that room, and the face's contact skips the polygon's tests
+//! ([`WallPair::inside_while`]; only while the wall is at its pose of the last build). Both
+//! bounds keep a rounding allowance of about 4 500 ulps of the magnitudes involved, and the
+//! pair's also the computed distance's excess over the true one for nearly parallel axes (2e-7
+//! of the half-lengths summed); a new list starts them unknown. So a skipped pair is one the
+//! contact test would have found apart, and a skipped polygon test one that would have found
+//! the rod inside: the bits are those of a run without the bounds. `tests/neighbors.rs`
+//! compares with a run whose list is rebuilt at every step (a skin of 1e-12 m, so no bound is
+//! ever used): rods sliding into each other and over a table's sides, the table still and
+//! moving; rods turning through the parallel threshold; a creep after a long travel.
 //!
 //! **How.** Rod pairs from parry's [`Bvh`] over the rods' axis boxes (inflated by `r + s/2`),
 //! self-traversed, then filtered by the exact segment distance; wall features from a static
@@ -54,8 +58,8 @@ pub struct RodPair {
     pub j: u32,
     /// The two rods stay apart while the sum of their travels (how far each rod's axis ends
     /// have gone, step by step, as the pipeline sums them) is below this (m): the sum when
-    /// their distance was last computed, plus the gap between their surfaces then, less a
-    /// rounding margin. Two segments whose points have moved by `d_1` and `d_2` have closed by
+    /// their distance was last computed, plus the gap between their surfaces then, less
+    /// margins for the rounding and for the computed distance's excess over the true one. Two segments whose points have moved by `d_1` and `d_2` have closed by
     /// at most `d_1 + d_2`, so until then the pair is skipped without its distance. 0 (a new
     /// pair): not known.
     pub apart_while: f64,

@@ -9,6 +9,7 @@ mod common;
 use common::*;
 use rapier_rods::contact::geometry::{closest_axis_parameters, RodAxis};
 use rapier_rods::prelude::*;
+use rapier_rods::wall::WallMotion;
 use std::collections::BTreeSet;
 
 const RAD: f64 = 1e-3;
@@ -316,10 +317,11 @@ fn the_skin_changes_the_rebuilds_and_not_one_bit_of_the_motion() {
     }
 }
 
-/// Rods sliding over a table top (a bounded face, 4 cm by 2 cm) at up to 0.8 m/s, into each
-/// other and off its sides onto a floor 2 cm below, with skin `skin` (m); returns the rods' poses after
-/// `steps` steps, the list builds, and how many rods have their centre past the table's sides.
-fn table_slide(skin: f64, steps: usize) -> (Vec<Pose>, u64, usize) {
+/// Rods sliding over a table top (a bounded face, 4 cm by 2 cm, moving at `table` m/s) at up to
+/// 0.8 m/s, into each other and off its sides onto a floor 2 cm below, with skin `skin` (m);
+/// returns the rods' poses after `steps` steps, the list builds, and how many rods have their
+/// centre past the table's sides.
+fn table_slide(skin: f64, steps: usize, table: Vector) -> (Vec<Pose>, u64, usize) {
     let mut materials = MaterialSet::new();
     let soft = insert_soft(&mut materials);
     materials
@@ -332,12 +334,11 @@ fn table_slide(skin: f64, steps: usize) -> (Vec<Pose>, u64, usize) {
     let mut w = RodWorld::with_settings(materials, settings).unwrap();
     w.set_gravity(Vector::new(0.0, 0.0, -9.81)).unwrap();
     let top = Pose::from_translation(Vector::new(0.0, 0.0, -0.005));
-    w.insert_wall(WallBuilder::cuboid(
-        Vector::new(0.02, 0.01, 0.005),
-        top,
-        soft,
-    ))
-    .unwrap();
+    let mut top = WallBuilder::cuboid(Vector::new(0.02, 0.01, 0.005), top, soft);
+    if table != Vector::ZERO {
+        top = top.moving(WallMotion::constant(table, Vector::ZERO));
+    }
+    w.insert_wall(top).unwrap();
     w.insert_wall(WallBuilder::plane(
         Vector::new(0.0, 0.0, -0.02),
         Vector::Z,
@@ -370,9 +371,11 @@ fn table_slide(skin: f64, steps: usize) -> (Vec<Pose>, u64, usize) {
         .rods()
         .map(|(h, _, _)| *w.rod_body(h).position())
         .collect();
+    let moved = table * (steps as f64 * w.time_step());
     let off = poses
         .iter()
-        .filter(|p| p.translation.x.abs() > 0.02 || p.translation.y.abs() > 0.01)
+        .map(|p| p.translation - moved)
+        .filter(|p| p.x.abs() > 0.02 || p.y.abs() > 0.01)
         .count();
     (poses, w.dem.list_builds(), off)
 }
@@ -381,21 +384,125 @@ fn table_slide(skin: f64, steps: usize) -> (Vec<Pose>, u64, usize) {
 /// below their gap then (`RodPair::apart_while`), and a face's polygon tests while a rod's
 /// travel is below its room inside the polygon (`WallPair::inside_while`). A skin so thin that
 /// the list is rebuilt at every step resets both before any use: the same run without them.
-/// On rods that slide into each other and over the sides of a table top, the two runs end
-/// with the same poses to the last bit.
+/// On rods that slide into each other and over the sides of a table top, still or moving
+/// sideways under them (where the face's bound must not be used), the two runs end with the
+/// same poses to the last bit.
 #[test]
 fn the_pair_walks_shortcuts_change_not_one_bit_of_the_motion() {
     let steps = 12_000;
-    let (fast, fast_builds, off) = table_slide(2e-4, steps);
-    let (exact, exact_builds, _) = table_slide(1e-12, steps);
-    println!("builds {fast_builds} against {exact_builds}; {off} of 16 rods past the sides");
-    assert!(exact_builds as usize >= steps, "{exact_builds} builds");
-    assert!(fast_builds * 20 < exact_builds, "{fast_builds} builds");
-    assert!((4..16).contains(&off), "{off} rods past the table's sides");
-    for (i, (a, b)) in fast.iter().zip(&exact).enumerate() {
-        assert!(
-            a.translation == b.translation && a.rotation == b.rotation,
-            "rod {i}: {a:?} against {b:?}"
+    for table in [Vector::ZERO, Vector::new(0.0, 0.2, 0.0)] {
+        let (fast, fast_builds, off) = table_slide(2e-4, steps, table);
+        let (exact, exact_builds, _) = table_slide(1e-12, steps, table);
+        println!(
+            "table at {table:?} m/s: builds {fast_builds} against {exact_builds}; \
+             {off} of 16 rods past the sides"
         );
+        assert!(exact_builds as usize >= steps, "{exact_builds} builds");
+        assert!(fast_builds * 20 < exact_builds, "{fast_builds} builds");
+        assert!((4..16).contains(&off), "{off} rods past the table's sides");
+        for (i, (a, b)) in fast.iter().zip(&exact).enumerate() {
+            assert!(
+                a.translation == b.translation && a.rotation == b.rotation,
+                "table at {table:?}, rod {i}: {a:?} against {b:?}"
+            );
+        }
     }
+}
+
+/// Two rods, A fixed along x and B on it, 2r + 0.1 nm apart, B turning so that its angle to A
+/// (0.9e-7 rad at first) crosses the parallel threshold of the closest-point search
+/// (`sin²θ` = 1e-14, below which the distance is measured at the middle of the common
+/// stretch, slightly above the closest points), with skin `skin` (m): the contact counts at
+/// each of `steps` steps, and B's pose then.
+fn near_parallel(skin: f64, steps: usize) -> (Vec<usize>, Pose) {
+    let mut materials = MaterialSet::new();
+    let soft = insert_soft(&mut materials);
+    let settings = DemSettings {
+        skin: Some(skin),
+        ..Default::default()
+    };
+    let mut w = RodWorld::with_settings(materials, settings).unwrap();
+    w.set_gravity(Vector::ZERO).unwrap();
+    w.insert_rod(RodBuilder::new(RAD, LEN, soft).axis(Vector::X).fixed(true))
+        .unwrap();
+    w.set_time_step(1e-5).unwrap();
+    let tilt: f64 = 0.9e-7;
+    let b = w
+        .insert_rod(
+            RodBuilder::new(RAD, LEN, soft)
+                .translation(Vector::new(0.0, 0.0, 2.0 * RAD + 1e-10))
+                .axis(Vector::new(tilt.cos(), 0.0, -tilt.sin()))
+                .angvel(Vector::new(0.0, 1e-9 / 1e-5, 0.0)),
+        )
+        .unwrap();
+    let mut counts = vec![];
+    for _ in 0..steps {
+        w.step();
+        counts.push(w.contacts().len());
+    }
+    (counts, *w.rod_body(b).position())
+}
+
+/// The pair bound allows for the computed distance's excess over the true one near the
+/// parallel threshold: as B turns through it, the rods touch at the same steps as without the
+/// bound (a list rebuilt at every step), and B ends where it does there.
+#[test]
+fn nearly_parallel_rods_turning_through_the_threshold_touch_when_they_touch() {
+    let (fast, fast_pose) = near_parallel(2e-4, 80);
+    let (exact, exact_pose) = near_parallel(1e-12, 80);
+    assert!(exact.iter().any(|&k| k > 0), "{exact:?}");
+    assert_eq!(fast, exact);
+    assert!(
+        fast_pose == exact_pose,
+        "{fast_pose:?} against {exact_pose:?}"
+    );
+}
+
+/// A rod whose travel has grown large (moved 1 000 km away and back) creeping onto a crossed,
+/// fixed one at 0.1 nm a step, with skin `skin` (m): the first step with a contact.
+fn creep_after_travel(skin: f64, steps: usize) -> Option<usize> {
+    let mut materials = MaterialSet::new();
+    let soft = insert_soft(&mut materials);
+    let settings = DemSettings {
+        skin: Some(skin),
+        ..Default::default()
+    };
+    let mut w = RodWorld::with_settings(materials, settings).unwrap();
+    w.set_gravity(Vector::ZERO).unwrap();
+    w.insert_rod(RodBuilder::new(RAD, LEN, soft).axis(Vector::X).fixed(true))
+        .unwrap();
+    w.set_time_step(1e-5).unwrap();
+    let start = Vector::new(0.0, 0.0, 2.0 * RAD + 3e-6);
+    let b = w
+        .insert_rod(
+            RodBuilder::new(RAD, LEN, soft)
+                .translation(start)
+                .axis(Vector::Y),
+        )
+        .unwrap();
+    w.step();
+    let home = *w.rod_body(b).position();
+    let mut far = home;
+    far.translation.x += 1e6;
+    for pose in [far, home] {
+        w.physics.bodies[b.body].set_position(pose, true);
+        w.step();
+    }
+    w.physics.bodies[b.body].set_linvel(Vector::new(0.0, 0.0, -1e-10 / 1e-5), true);
+    (0..steps).position(|_| {
+        w.step();
+        !w.contacts().is_empty()
+    })
+}
+
+/// A rod's travel is summed rounding up: after 2 000 km of it, a creep of 0.1 nm a step (under
+/// half an ulp of the sum) still counts, and the rods touch at the step they touch without the
+/// bound.
+#[test]
+fn a_creep_after_a_long_travel_is_not_lost_in_the_sum() {
+    let steps = 35_000;
+    let fast = creep_after_travel(2e-4, steps);
+    let exact = creep_after_travel(1e-12, steps);
+    assert!(exact.is_some(), "no contact in {steps} steps");
+    assert_eq!(fast, exact);
 }

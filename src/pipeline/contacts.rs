@@ -57,8 +57,9 @@ pub(crate) struct ContactStage {
     /// build (m²), measured by `read_rods`; infinite when the list must be rebuilt anyway.
     largest_end_displacement_sq: f64,
     /// How far each rod has travelled (m): the sum over the steps of the larger displacement
-    /// of its axis ends from one call to the next, a bound on how far any point of its axis
-    /// has moved between any two calls (see [`RodPair::apart_while`]).
+    /// of its axis ends from one call to the next, each addition rounded up, a bound on how far
+    /// any point of its axis has moved between any two calls (see [`RodPair::apart_while`]).
+    /// Never reset: a pair's bound is its travels' sum then, plus the gap.
     travel: Vec<f64>,
     accumulated: Vec<(Vector, Vector)>,
     had_force: Vec<bool>,
@@ -250,7 +251,13 @@ impl ContactStage {
                     if let Some(tolerance) = proxy_tolerance {
                         self.proxies.note(i, &ends, tolerance);
                     }
-                    self.travel[i] += end_displacement_sq(&ends, &self.ends[i]).sqrt();
+                    let step = end_displacement_sq(&ends, &self.ends[i]).sqrt();
+                    if step != 0.0 {
+                        // rounded up: a step under half an ulp of the sum would add nothing,
+                        // and a rod at rest could creep any distance unseen (a NaN makes the
+                        // travel NaN, and a NaN bound skips nothing)
+                        self.travel[i] = (self.travel[i] + step).next_up();
+                    }
                     self.ends[i] = ends;
                     if self.had_force[i] {
                         // a rod with contacts a step ago most likely has some now: its
@@ -719,14 +726,24 @@ fn rod_pair_touch(
     rod_rod_contact_at(a, b, &closest, &terms.radii, ctx.settings.junctions, width)
 }
 
-/// Relative rounding margin of [`apart_while`]: the distances computed for a pair at two
-/// steps, and the travels summed between them, are each within a few ulps of the magnitudes
-/// involved (the coordinates, the travels); this is some 4 500 ulps of them.
+/// Relative rounding margin of [`apart_while`] and [`inside_while`]: the distances computed
+/// for a pair at two steps, and the sums of two travels compared, are each within a few ulps
+/// of the magnitudes involved (the coordinates, the travels); this is some 4 500 ulps of them.
+/// (The travels themselves are summed rounding up, see `ContactStage::travel`.)
 const APART_ROUNDING: f64 = 1e-12;
 
+/// How much the computed distance of two axes may exceed the true one, per metre of their
+/// half-lengths summed. Nearly parallel axes (`sin²θ` up to `PARALLEL_SIN2` = 1e-14) are
+/// measured at the middle of their common stretch, up to `sin θ` (1e-7) times the stretch
+/// above their closest points; just above that threshold the closest points' parameters are
+/// ill-conditioned (errors of some `ε / sin²θ` of the lengths), which puts the distance up to
+/// some `ε / sin θ`, 2e-9, of them too high. Twice the larger.
+const AXIS_DISTANCE_EXCESS: f64 = 2e-7;
+
 /// [`RodPair::apart_while`] (m) of rods `a` and `b` found `gap` (m) apart when their travels
-/// summed to `travelled` (m): that sum plus the gap less the rounding margin, or 0 (not
-/// known) if the margin takes the whole gap.
+/// summed to `travelled` (m): that sum plus the gap less the margins for the rounding and for
+/// the distance's excess ([`AXIS_DISTANCE_EXCESS`]), or 0 (not known) if they take the whole
+/// gap.
 fn apart_while(a: &RodAxis, b: &RodAxis, travelled: f64, gap: f64) -> f64 {
     let magnitude = a.center.abs().max_element()
         + b.center.abs().max_element()
@@ -735,7 +752,8 @@ fn apart_while(a: &RodAxis, b: &RodAxis, travelled: f64, gap: f64) -> f64 {
         + a.radius
         + b.radius
         + travelled;
-    let free = gap - APART_ROUNDING * magnitude;
+    let excess = AXIS_DISTANCE_EXCESS * (a.half_length + b.half_length);
+    let free = gap - excess - APART_ROUNDING * magnitude;
     if free > 0.0 {
         travelled + free
     } else {

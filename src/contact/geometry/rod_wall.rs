@@ -34,8 +34,11 @@ pub fn rod_face_contact(rod: &RodAxis, face: &Face) -> Option<Contact> {
 }
 
 /// [`rod_face_contact`], told whether the rod's whole axis is known to lie over the face's
-/// polygon with both ends at least [`cap_patch`] inside its sides (`inside`, see
-/// [`face_inside_margin`]): the polygon's tests are then skipped, with the same result.
+/// polygon with both ends more than [`cap_patch`] inside its sides (`inside`, see
+/// [`face_inside_margin`]): the polygon's tests are then skipped, with the same result. The
+/// caller vouches for `inside` with an allowance for the rounding of the polygon's distances
+/// (the pipeline's is 1e-12 of the coordinates' magnitude); without it, a rod a hair over the
+/// patch could get a cap the tests would have faded.
 pub fn rod_face_contact_over(rod: &RodAxis, face: &Face, inside: bool) -> Option<Contact> {
     let h = rod.half_length;
     let r = rod.radius;
