@@ -21,7 +21,7 @@
 //! addition rounded up, so that no creep is lost in a large sum), and the travel between two
 //! steps bounds how far any point of its axis has moved. Two rods found `g` apart close by at
 //! most the sum of their travels since, so the pair is not looked at again until that sum has
-//! grown by `g` ([`RodPair::apart_while`]): a bed's side-by-side neighbours a few nanometres
+//! grown by `g` ([`RodPair::apart_while`]): a bed's side-by-side neighbours some nanometres
 //! apart, or a gas's listed pairs, cost a comparison a step instead of a segment distance. A
 //! rod found over a face's polygon, its ends more than a cap's patch inside its sides, stays
 //! there while its travel is below that room, and the face's contact skips the polygon's tests
