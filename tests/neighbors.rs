@@ -409,12 +409,9 @@ fn the_pair_walks_shortcuts_change_not_one_bit_of_the_motion() {
     }
 }
 
-/// Two rods, A fixed along x and B on it, 2r + 0.1 nm apart, B turning so that its angle to A
-/// (0.9e-7 rad at first) crosses the parallel threshold of the closest-point search
-/// (`sin²θ` = 1e-14, below which the distance is measured at the middle of the common
-/// stretch, slightly above the closest points), with skin `skin` (m): the contact counts at
-/// each of `steps` steps, and B's pose then.
-fn near_parallel(skin: f64, steps: usize) -> (Vec<usize>, Pose) {
+/// A world of skin `skin` (m) without gravity, stepped at 10 µs, holding rod A: fixed, at the
+/// origin along x, of the soft material (returned for the rods to come).
+fn fixed_rod_world(skin: f64) -> (RodWorld, MaterialId) {
     let mut materials = MaterialSet::new();
     let soft = insert_soft(&mut materials);
     let settings = DemSettings {
@@ -426,6 +423,16 @@ fn near_parallel(skin: f64, steps: usize) -> (Vec<usize>, Pose) {
     w.insert_rod(RodBuilder::new(RAD, LEN, soft).axis(Vector::X).fixed(true))
         .unwrap();
     w.set_time_step(1e-5).unwrap();
+    (w, soft)
+}
+
+/// Two rods, A fixed along x and B on it, 2r + 0.1 nm apart, B turning so that its angle to A
+/// (0.9e-7 rad at first) crosses the parallel threshold of the closest-point search
+/// (`sin²θ` = 1e-14, below which the distance is measured at the middle of the common
+/// stretch, slightly above the closest points), with skin `skin` (m): the contact counts at
+/// each of `steps` steps, and B's pose then.
+fn near_parallel(skin: f64, steps: usize) -> (Vec<usize>, Pose) {
+    let (mut w, soft) = fixed_rod_world(skin);
     let tilt: f64 = 0.9e-7;
     let b = w
         .insert_rod(
@@ -461,17 +468,7 @@ fn nearly_parallel_rods_turning_through_the_threshold_touch_when_they_touch() {
 /// A rod whose travel has grown large (moved 1 000 km away and back) creeping onto a crossed,
 /// fixed one at 0.1 nm a step, with skin `skin` (m): the first step with a contact.
 fn creep_after_travel(skin: f64, steps: usize) -> Option<usize> {
-    let mut materials = MaterialSet::new();
-    let soft = insert_soft(&mut materials);
-    let settings = DemSettings {
-        skin: Some(skin),
-        ..Default::default()
-    };
-    let mut w = RodWorld::with_settings(materials, settings).unwrap();
-    w.set_gravity(Vector::ZERO).unwrap();
-    w.insert_rod(RodBuilder::new(RAD, LEN, soft).axis(Vector::X).fixed(true))
-        .unwrap();
-    w.set_time_step(1e-5).unwrap();
+    let (mut w, soft) = fixed_rod_world(skin);
     let start = Vector::new(0.0, 0.0, 2.0 * RAD + 3e-6);
     let b = w
         .insert_rod(
