@@ -59,9 +59,9 @@ pub struct RodPair {
     /// The two rods stay apart while the sum of their travels (how far each rod's axis ends
     /// have gone, step by step, as the pipeline sums them) is below this (m): the sum when
     /// their distance was last computed, plus the gap between their surfaces then, less
-    /// margins for the rounding and for the computed distance's excess over the true one. Two segments whose points have moved by `d_1` and `d_2` have closed by
-    /// at most `d_1 + d_2`, so until then the pair is skipped without its distance. 0 (a new
-    /// pair): not known.
+    /// margins for the rounding and for the computed distance's excess over the true one. Two
+    /// segments whose points have moved by `d_1` and `d_2` have closed by at most `d_1 + d_2`,
+    /// so until then the pair is skipped without its distance. 0 (a new pair): not known.
     pub apart_while: f64,
     /// The contact's state.
     pub state: ContactState,

@@ -251,16 +251,16 @@ fn remarks_made_for_the_scenes_step_and_duration_give_way_to_the_runs() {
             .map(|w| w.as_str().unwrap().to_string())
             .collect()
     };
+    // a 50 ms run of scene `s` under rapier's law, in folder `name`: its warnings
+    let rapier_warnings = |name: &str, s: &Value| {
+        let (o, out, _) = run(name, s, &["--law", "rapier", "--duration", "0.05"]);
+        assert!(o.status.success(), "{}", stderr(&o));
+        warnings_of(&out)
+    };
     // 10 ns: shorter than the DEM's 0.2 µs step as well as rapier's
     let mut s = base();
     s["output"]["sample_interval"] = json!(1e-8);
-    let (o, out, _) = run(
-        "stale-rapier",
-        &s,
-        &["--law", "rapier", "--duration", "0.05"],
-    );
-    assert!(o.status.success(), "{}", stderr(&o));
-    let warnings = warnings_of(&out);
+    let warnings = rapier_warnings("stale-rapier", &s);
     let about = |w: &[String], text: &str| w.iter().filter(|x| x.contains(text)).count();
     assert_eq!(
         about(&warnings, "sample_interval = 1e-8 is shorter than rapier's"),
@@ -269,13 +269,7 @@ fn remarks_made_for_the_scenes_step_and_duration_give_way_to_the_runs() {
     assert_eq!(about(&warnings, "than the time step"), 0, "{warnings:?}");
     // 25 ms is 1.5 of rapier's steps: rounded to 2, samples come every 33 ms, and it says so
     s["output"]["vtk_interval"] = json!(0.025);
-    let (o, out, _) = run(
-        "coarse-rapier",
-        &s,
-        &["--law", "rapier", "--duration", "0.05"],
-    );
-    assert!(o.status.success(), "{}", stderr(&o));
-    let warnings = warnings_of(&out);
+    let warnings = rapier_warnings("coarse-rapier", &s);
     let expected = "output.vtk_interval = 0.025 is not near a whole number of rapier's time \
                     steps (1.667e-2 s): a sample every 2 steps, 3.333e-2 s";
     assert_eq!(about(&warnings, expected), 1, "{warnings:?}");

@@ -753,9 +753,14 @@ fn apart_while(a: &RodAxis, b: &RodAxis, travelled: f64, gap: f64) -> f64 {
         + b.radius
         + travelled;
     let excess = AXIS_DISTANCE_EXCESS * (a.half_length + b.half_length);
-    let free = gap - excess - APART_ROUNDING * magnitude;
-    if free > 0.0 {
-        travelled + free
+    travel_bound(travelled, gap - excess - APART_ROUNDING * magnitude)
+}
+
+/// The travel (m) below which a bound holds: `travelled` plus the `room` (m) the bound has
+/// left, or 0 (not known, every travel is at least 0) if it has none.
+fn travel_bound(travelled: f64, room: f64) -> f64 {
+    if room > 0.0 {
+        travelled + room
     } else {
         0.0
     }
@@ -946,12 +951,10 @@ fn wall_pair_touch(
 fn inside_while(rod: &RodAxis, face: &Face, travel: f64) -> f64 {
     let magnitude =
         rod.center.abs().max_element() + rod.half_length + rod.radius + face.magnitude() + travel;
-    let room = face_inside_margin(rod, face, APART_ROUNDING * magnitude);
-    if room > 0.0 {
-        travel + room
-    } else {
-        0.0
-    }
+    travel_bound(
+        travel,
+        face_inside_margin(rod, face, APART_ROUNDING * magnitude),
+    )
 }
 
 /// Gives a wall contact's line its spring per unit length. `spring` is the cached value or
