@@ -24,12 +24,14 @@
 //! serial against parallel (rayon's pool, all cores; `RAYON_NUM_THREADS` sets it) on the
 //! same worlds, interleaved, for the gas and the packed bed.
 //!
-//! `cargo run --release --example bench -- --profile gas|bed|packed|rest N STEPS [limit|rapier|writes] [--warm W] [--coulomb] [--no-records]`
+//! `cargo run --release --example bench -- --profile gas|bed|packed|rest N STEPS [limit|rapier|writes] [--warm W] [--chunk K] [--coulomb] [--no-records]`
 //! steps one scene of N rods for a profiler (after W untimed steps) and prints its time a
 //! step; `limit` steps its bodies without colliders instead, `rapier` rapier's step alone in the DEM's world (no DEM stage
 //! between the steps), `writes` rapier's step with only the DEM's force writes between the
 //! steps, timed apart from the writes (what rapier's change tracking of the written bodies
-//! costs its step).
+//! costs its step). `--chunk K` times the steps in chunks of K and prints the fastest chunk's
+//! time a step instead of the mean: on a shared machine whose speed changes within a run, the
+//! least disturbed stretch.
 //!
 //! `--coulomb`, in any of these modes and at any place among the arguments, gives every pair
 //! the paper's Coulomb friction (eq 7) instead of the default Mindlin spring: the first stage's
@@ -317,7 +319,20 @@ fn main() {
             }
             None => 0,
         };
+        // `--chunk K`: also the fastest K-step stretch of the timing, for a shared machine whose
+        // speed changes within a run (K divides STEPS)
+        let chunk = match a.iter().position(|s| s == "--chunk") {
+            Some(k) => {
+                let c = count("--chunk", a.get(k + 1));
+                a.drain(k..k + 2);
+                Some(c)
+            }
+            None => None,
+        };
         let (n, steps) = (count("N", a.get(1)), count("STEPS", a.get(2)));
+        if let Some(c) = chunk.filter(|&c| c == 0 || steps % c != 0) {
+            fail(&format!("--chunk {c} does not divide STEPS = {steps}"));
+        }
         let mode = a.get(3).map(String::as_str);
         let modes = ["limit", "disable", "rapier", "writes", "speeds"];
         if mode.is_some_and(|m| !modes.contains(&m)) || a.len() > 4 {
@@ -414,6 +429,17 @@ fn main() {
                     );
                 }
             }
+            return;
+        }
+        if let Some(c) = chunk {
+            let best = (0..steps / c)
+                .map(|_| time_dem(&mut w, c).step)
+                .fold(f64::INFINITY, f64::min);
+            println!(
+                "{} µs/step (the fastest of {} chunks of {c} steps)",
+                best * 1e6,
+                steps / c
+            );
             return;
         }
         let t = time_dem(&mut w, steps);

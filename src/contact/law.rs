@@ -373,7 +373,8 @@ pub fn contact_forces(
         // stands for [t_n - Δt/2, t_n + Δt/2], while the exact damping impulse since the
         // onset is `onset_share × c × δ_n`: a contact that began during the last step
         // (δ < δ̇ Δt) gets the difference.
-        if rate > 0.0 && overlap < rate * dt {
+        // `&`, not `&&`: at rest the rate's sign is noise, and a branch on it alone mispredicts
+        if (rate > 0.0) & (overlap < rate * dt) {
             damping += c * (spots.onset_share[i] * overlap - 0.5 * rate * dt) / dt;
         }
         let mut force = elastic + damping;
@@ -413,7 +414,8 @@ pub fn contact_forces(
         dt,
     };
     let shear_stiffness = pair.shear_ratio * normal_stiffness;
-    let stored_before = if shear_stiffness > 0.0 {
+    // (no spring, no division: the Coulomb law keeps none)
+    let stored_before = if shear_stiffness > 0.0 && state.tangential_force != Vector::ZERO {
         0.5 * state.tangential_force.length_squared() / shear_stiffness
     } else {
         0.0

@@ -3,6 +3,7 @@
 //! here allocates once its buffers are warm.
 
 use super::{CandidateSource, ContactOther, ContactRecord, RodEntry, WallEntry};
+use crate::contact::geometry::segment::PARALLEL_SIN2;
 use crate::contact::geometry::{
     face_inside_margin, rod_face_contact_over, rod_rod_contact_at, ClosestPoints, Face, RodAxis,
     RodPairRadii,
@@ -752,8 +753,32 @@ fn apart_while(a: &RodAxis, b: &RodAxis, travelled: f64, gap: f64) -> f64 {
         + a.radius
         + b.radius
         + travelled;
-    let excess = AXIS_DISTANCE_EXCESS * (a.half_length + b.half_length);
-    travel_bound(travelled, gap - excess - APART_ROUNDING * magnitude)
+    travel_bound(
+        travelled,
+        gap - axis_distance_excess(a, b) - APART_ROUNDING * magnitude,
+    )
+}
+
+/// How much the computed distance of axes `a` and `b` may exceed the true one (m).
+///
+/// Axes that `closest_axis_parameters` takes as parallel (`1 - c²` at most `PARALLEL_SIN2`,
+/// tested here with the same expression, so in the same branch) are measured at the middle of
+/// their common stretch: at most `sin θ` times the stretch (under the half-lengths summed)
+/// above their closest points, the other axis's point being a projection, which is well
+/// conditioned. `sin θ` is bounded by the cross product's length plus 1e-15 (for unit axes each
+/// component is within 2.3e-16 of the exact one, the length within 4e-16), and 1e-12 more
+/// relative, for axes a few ulps off unit length. Other axes take [`AXIS_DISTANCE_EXCESS`],
+/// whose ill-conditioned closest points this cannot bound. A bed's rods lie parallel to within
+/// rounding: most of their gaps fall under `AXIS_DISTANCE_EXCESS`'s margin (1.6 nm for rods 8 mm
+/// long) and over this one.
+fn axis_distance_excess(a: &RodAxis, b: &RodAxis) -> f64 {
+    let reach = a.half_length + b.half_length;
+    let c = a.axis.dot(b.axis);
+    if 1.0 - c * c > PARALLEL_SIN2 {
+        return AXIS_DISTANCE_EXCESS * reach;
+    }
+    let sin_bound = (a.axis.cross(b.axis).length() + 1e-15) * (1.0 + 1e-12);
+    sin_bound.min(AXIS_DISTANCE_EXCESS) * reach
 }
 
 /// The travel (m) below which a bound holds: `travelled` plus the `room` (m) the bound has
@@ -1134,5 +1159,35 @@ fn kinematics(rb: &RigidBody, previous: (Vector, Vector)) -> Kinematics {
             angvel_now: w,
             ..Kinematics::immovable(mp.world_com)
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn rod(center: Vector, axis: Vector) -> RodAxis {
+        RodAxis {
+            center,
+            axis,
+            half_length: 4e-3,
+            radius: 1e-3,
+        }
+    }
+
+    /// Side-by-side rods 8 mm long and 1 nm apart, as in a settled bed: parallel ones are
+    /// skipped for almost the whole gap (their margin is the cross product's, some 1e-17 m,
+    /// and the rounding's, 1.2e-14 m), while a pair turned 2e-7 rad, above the parallel
+    /// threshold, keeps the 1.6 nm margin, and with it no room at all.
+    #[test]
+    fn parallel_neighbours_a_nanometre_apart_are_skipped_and_skewed_ones_are_not() {
+        let gap = 1e-9;
+        let a = rod(Vector::ZERO, Vector::X);
+        let b = rod(Vector::new(0.0, 2e-3 + gap, 0.0), Vector::X);
+        let bound = apart_while(&a, &b, 0.0, gap);
+        assert!(bound > 0.99 * gap && bound < gap, "{bound}");
+        let tilt: f64 = 2e-7;
+        let c = rod(b.center, Vector::new(tilt.cos(), tilt.sin(), 0.0));
+        assert_eq!(apart_while(&a, &c, 0.0, gap), 0.0);
     }
 }
