@@ -29,12 +29,13 @@
 //! bounds keep a rounding allowance of about 4 500 ulps of the magnitudes involved, and the
 //! pair's also the computed distance's excess over the true one for nearly parallel axes (for
 //! axes the closest-point search takes as parallel, the angle's sine bounded from their cross
-//! product, else 2e-7, times the half-lengths summed); a new list starts them unknown. So a skipped pair is one the
-//! contact test would have found apart, and a skipped polygon test one that would have found
-//! the rod inside: the bits are those of a run without the bounds. `tests/neighbors.rs`
-//! compares with a run whose list is rebuilt at every step (a skin of 1e-12 m, so no bound is
-//! ever used): rods sliding into each other and over a table's sides, the table still and
-//! moving; rods turning through the parallel threshold; a creep after a long travel.
+//! product, else 2e-7, times the half-lengths summed); a new list starts them unknown. So a
+//! skipped pair is one the contact test would have found apart, and a skipped polygon test
+//! one that would have found the rod inside: the bits are those of a run without the bounds.
+//! `tests/neighbors.rs` compares with a run whose list is rebuilt at every step (a skin of
+//! 1e-12 m, so no bound is ever used): rods sliding into each other and over a table's sides,
+//! the table still and moving; rods turning through the parallel threshold; a creep after a
+//! long travel.
 //!
 //! **How.** Rod pairs from parry's [`Bvh`] over the rods' axis boxes (inflated by `r + s/2`),
 //! self-traversed, then filtered by the exact segment distance; wall features from a static

@@ -30,6 +30,13 @@ impl RodAxis {
 /// routine returns.
 pub(crate) const PARALLEL_SIN2: f64 = 1e-14;
 
+/// Whether [`closest_axis_parameters`] takes two axes whose cosine is `cos` as skew, by
+/// Ericson's formula (`1 - cos²` above [`PARALLEL_SIN2`]), else as parallel. The pair bound
+/// of the pipeline's walk asks the same, to know how the distance it keeps was measured.
+pub(crate) fn measured_as_skew(cos: f64) -> bool {
+    1.0 - cos * cos > PARALLEL_SIN2
+}
+
 /// Parameters `(s, t)` (m along each axis from its centre) of the closest points of two axis
 /// segments, after Ericson (*Real-Time Collision Detection*, 5.1.9), with the parallel case
 /// resolved to the middle of the common stretch.
@@ -38,9 +45,8 @@ pub fn closest_axis_parameters(a: &RodAxis, b: &RodAxis) -> (f64, f64) {
     let c = a.axis.dot(b.axis);
     let d = a.axis.dot(r);
     let e = b.axis.dot(r);
-    let denom = 1.0 - c * c;
-    let s = if denom > PARALLEL_SIN2 {
-        ((c * e - d) / denom).clamp(-a.half_length, a.half_length)
+    let s = if measured_as_skew(c) {
+        ((c * e - d) / (1.0 - c * c)).clamp(-a.half_length, a.half_length)
     } else {
         let (lo, hi) = axis_overlap(a, b);
         if hi >= lo {
