@@ -884,14 +884,13 @@ fn files_and_amounts_are_named_by_their_fields() {
 
 /// A shipped packing is a settled bed, so it starts as one: over its first steps every
 /// overlap is that of rest, under the guards' 5% of the smaller radius (the default warning;
-/// the static Hertz overlap under the weight of the silo's column is well under 1% of r). The
-/// packing shipped before this test, settled at a tenth of the scene's modulus, had two
-/// crossed rods 6.8% of r into each other (0.157 N, some 380 rod weights) and fails it at
-/// step 1.
+/// the static Hertz overlap under the weight of the silo's column is about 0.7% of r for a
+/// mean contact). The packing shipped before this test, settled at a tenth of the scene's
+/// modulus, had two crossed rods 6.8% of r into each other (0.157 N, some 380 rod weights)
+/// and fails it at step 1.
 #[test]
 fn shipped_packings_start_settled() {
-    use rapier_rods::app::run::GuardSpec;
-    use rapier_rods::ContactOther;
+    use rapier_rods::app::run::{GuardSpec, RodTable};
     let warning = GuardSpec::default().overlap_warning;
     let mut checked = 0;
     for path in shipped_scenes() {
@@ -900,7 +899,8 @@ fn shipped_packings_start_settled() {
             continue;
         }
         let mut world = s.build().unwrap().world;
-        let radii: Vec<f64> = world.dem.rods().map(|(_, shape, _)| shape.radius).collect();
+        // the guard's own scale of an overlap: the smaller radius of the two bodies
+        let rods = RodTable::of(&world);
         for step in 1..=10 {
             world.step();
             assert!(
@@ -909,10 +909,7 @@ fn shipped_packings_start_settled() {
                 path.display()
             );
             for c in world.dem.contacts() {
-                let r = match c.other {
-                    ContactOther::Rod(j) => radii[c.rod1 as usize].min(radii[j as usize]),
-                    ContactOther::Wall(..) => radii[c.rod1 as usize],
-                };
+                let r = rods.contact_radius(c.rod1, c.other);
                 assert!(
                     c.forces.overlap < warning * r,
                     "{}: step {step}, rod {} and {:?} overlap by {:.3e} m, {:.1}% of r",
